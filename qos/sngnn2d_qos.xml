@@ -103,12 +103,23 @@
       </rtps>
     </participant>
 
+    <!-- Keyed topics (one instance per robot): Fast DDS keeps at most 10 instances per reader and
+         writer by default, so the profiles used on keyed topics say 64 (the node's default
+         max_robots; the component sets its own keyed reader and writer to its max_robots). Samples
+         are allocated as needed up to the maximum (allocated_samples is the initial pool). -->
+
     <!-- real-time: the newest scene or map, nothing older. Best effort, keep last 1 per robot.
          The writer promises a sample per robot at least every second; the reader asks for one
          every two seconds (offered <= requested, so our writers match our readers). -->
     <data_writer profile_name="sngnn2d_realtime">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -119,6 +130,12 @@
     <data_reader profile_name="sngnn2d_realtime">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
@@ -131,6 +148,12 @@
     <data_writer profile_name="sngnn2d_reliable">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>640</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>10</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -140,6 +163,12 @@
     <data_reader profile_name="sngnn2d_reliable">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>640</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>10</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -152,6 +181,12 @@
     <data_writer profile_name="sngnn2d_latched">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -161,6 +196,12 @@
     <data_reader profile_name="sngnn2d_latched">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>

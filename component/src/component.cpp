@@ -160,6 +160,26 @@ struct Component::Impl {
     return dds::TypeSupport(new T());
   }
 
+  // Keyed entities hold one instance per robot id: sized for max_robot_ids (Fast DDS's default is
+  // 10). Fast DDS 2.9 never frees a writer's instance, not even on unregister_instance, so this is
+  // the number of distinct robot ids the node can answer on the native topic in its life.
+  // The scene reader gets twice as many (factor 2), so that a robot id beyond the writer's limit
+  // still reaches the component and is counted (write_failed) rather than vanishing in Fast DDS.
+  template <typename Qos>
+  Qos sizedForRobotIds(Qos qos, int factor = 1) const {
+    auto& limits = qos.resource_limits();
+    const int ids = factor * config_.max_robot_ids;
+    limits.max_instances = ids;
+    if (qos.history().kind == dds::KEEP_LAST_HISTORY_QOS) {
+      limits.max_samples_per_instance = std::max(1, qos.history().depth);
+    }
+    if (limits.max_samples_per_instance > 0) {
+      limits.max_samples = ids * limits.max_samples_per_instance;
+    }
+    limits.allocated_samples = std::min(limits.allocated_samples, limits.max_samples);
+    return qos;
+  }
+
   dds::DataWriterQos writerQos(const std::string& profile) {
     dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;
     if (!profile.empty() &&
@@ -195,7 +215,8 @@ struct Component::Impl {
     const auto& o = config_.outputs;
     if (o.native_costmap) {
       costmap_topic_ = makeTopic(participant_, t.costmap, kKeyedCostMapTypeName);
-      costmap_writer_ = makeWriter(*publisher_, *costmap_topic_, writerQos(q.costmap_writer),
+      costmap_writer_ = makeWriter(*publisher_, *costmap_topic_,
+                                   sizedForRobotIds(writerQos(q.costmap_writer)),
                                    &map_writer_listener_);
     }
     if (o.status) {
@@ -237,8 +258,8 @@ struct Component::Impl {
     }
     if (config_.native_input) {
       scene_topic_ = makeTopic(participant_, t.scene, kKeyedSceneTypeName);
-      scene_reader_ =
-          makeReader(*subscriber_, *scene_topic_, readerQos(q.scene_reader), &native_listener_);
+      scene_reader_ = makeReader(*subscriber_, *scene_topic_,
+                                 sizedForRobotIds(readerQos(q.scene_reader), 2), &native_listener_);
     }
   }
 
@@ -290,12 +311,23 @@ struct Component::Impl {
     std::string robot = ns.empty() ? sample.robot_id().to_string() : ns;
     try {
       if (robot.empty()) throw InvalidSceneError("onScene: robot_id is empty");
-      Job job{sceneFromMsg(sample), received};
+      Job job{sceneFromMsg(sample, config_.limits), received};
       job.input.robot_id = robot;
       if (auto error = checkScene(job.input.scene, config_.limits)) {
         throw InvalidSceneError(*error);
       }
-      if (queue_.push(robot, std::move(job))) ++dropped_stale_;
+      switch (queue_.push(robot, std::move(job))) {
+        case PushResult::kReplaced:
+          ++dropped_stale_;
+          break;
+        case PushResult::kFull:
+          throw InvalidSceneError("onScene: robot_id '" + robot + "' is a new robot and all " +
+                                  "max_robots = " + std::to_string(config_.max_robots) +
+                                  " robot slots have scenes waiting or in work");
+        case PushResult::kQueued:
+        case PushResult::kClosed:
+          break;
+      }
     } catch (const std::invalid_argument& e) {
       reject(robot, e.what());
     }
@@ -363,20 +395,30 @@ struct Component::Impl {
     meta.scene_age_us = stampAgeUs(in.stamp).value_or(microsecondsSince(job.received));
 
     const ModelHeader& model = engine_->header();
+    const char* refused = nullptr;  // the first writer that refused the map
     if (costmap_writer_ && in.robot_id.size() <= kMaxRobotIdLength) {
       fillCostMap(in, cost, model, meta, config_.robot_frame, keyed);
-      costmap_writer_->write(&keyed);
+      if (!costmap_writer_->write(&keyed)) refused = "native costmap";
     }
     if (auto it = ros2_by_id_.find(in.robot_id); it != ros2_by_id_.end()) {
       Ros2Robot& r = *it->second;
       if (r.grid_writer) {
         fillOccupancyGrid(cost, in.stamp, config_.robot_frame, grid);
-        r.grid_writer->write(&grid);
+        if (!r.grid_writer->write(&grid) && refused == nullptr) refused = "ROS 2 costmap";
       }
       if (r.raw_writer) {
         fillCostMap(in, cost, model, meta, config_.robot_frame, raw);
-        r.raw_writer->write(&raw);
+        if (!r.raw_writer->write(&raw) && refused == nullptr) refused = "ROS 2 costmap_raw";
       }
+    }
+    if (refused != nullptr) {
+      // A full writer history (resource limits) refuses at scene rate: say it once per 100.
+      if (write_failed_++ % 100 == 0) {
+        logger_->error("robot '" + in.robot_id + "': the " + refused + " writer refused a map (" +
+                       std::to_string(write_failed_.load()) +
+                       " so far; resource limits, docs/robustness.md)");
+      }
+      return;
     }
     ++published_;
     latency_.add(microsecondsSince(job.received));
@@ -438,6 +480,7 @@ struct Component::Impl {
     m.latency_max_us(s.latency_max_us);
     m.inference_p50_us(s.inference_p50_us);
     m.inference_p99_us(s.inference_p99_us);
+    m.write_failed(s.write_failed);
     status_writer_->write(&m);
   }
 
@@ -464,6 +507,7 @@ struct Component::Impl {
     s.latency_max_us = latency_.max();
     s.inference_p50_us = inference_.quantile(0.5);
     s.inference_p99_us = inference_.quantile(0.99);
+    s.write_failed = write_failed_;
     return s;
   }
 
@@ -489,7 +533,7 @@ struct Component::Impl {
   std::vector<std::unique_ptr<Ros2Robot>> ros2_;
   std::unordered_map<std::string, Ros2Robot*> ros2_by_id_;
 
-  LatestQueue<Job> queue_;
+  LatestQueue<Job> queue_{static_cast<std::size_t>(config_.max_robots)};
   std::vector<std::thread> workers_;
   std::thread status_thread_;
   std::once_flag stopped_;
@@ -504,6 +548,7 @@ struct Component::Impl {
   std::atomic<std::uint64_t> dropped_stale_{0};
   std::atomic<std::uint64_t> dropped_expired_{0};
   std::atomic<std::uint64_t> rejected_invalid_{0};
+  std::atomic<std::uint64_t> write_failed_{0};
   std::atomic<std::uint32_t> incompatible_qos_{0};
   std::atomic<int> matched_scene_writers_{0};
   std::atomic<int> matched_map_readers_{0};

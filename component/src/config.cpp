@@ -96,9 +96,9 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
   }
   if (root.IsNull()) return;  // an empty file changes nothing
   checkKeys(root,
-            {"model", "domain", "qos_files", "log_level", "node_name", "threads", "scene_expiry_s",
-             "status_period_s", "robot_frame", "native_input", "ros2_namespaces", "topics", "qos",
-             "outputs", "limits"},
+            {"model", "domain", "qos_files", "log_level", "node_name", "threads", "max_robots",
+             "max_robot_ids",             "scene_expiry_s", "status_period_s", "robot_frame", "native_input", "ros2_namespaces",
+             "topics", "qos", "outputs", "limits"},
             where, "");
   // Relative paths in the file are relative to the file's folder.
   const auto base = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
@@ -121,6 +121,8 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
   ComponentConfig& c = config.component;
   read(root, "node_name", c.node_name, where, "");
   read(root, "threads", c.threads, where, "");
+  read(root, "max_robots", c.max_robots, where, "");
+  read(root, "max_robot_ids", c.max_robot_ids, where, "");
   read(root, "scene_expiry_s", c.scene_expiry_s, where, "");
   read(root, "status_period_s", c.status_period_s, where, "");
   read(root, "robot_frame", c.robot_frame, where, "");
@@ -175,6 +177,13 @@ void validate(const ComponentConfig& c) {
   if (c.node_name.empty()) fail(where, "node_name is empty");
   if (c.threads < 1 || c.threads > 64) {
     fail(where, "threads = " + std::to_string(c.threads) + " must be in [1, 64]");
+  }
+  if (c.max_robots < 1 || c.max_robots > 4096) {
+    fail(where, "max_robots = " + std::to_string(c.max_robots) + " must be in [1, 4096]");
+  }
+  if (c.max_robot_ids < c.max_robots || c.max_robot_ids > 65536) {
+    fail(where, "max_robot_ids = " + std::to_string(c.max_robot_ids) +
+                    " must be in [max_robots = " + std::to_string(c.max_robots) + ", 65536]");
   }
   if (!std::isfinite(c.scene_expiry_s) || c.scene_expiry_s < 0) {
     fail(where, "scene_expiry_s = " + std::to_string(c.scene_expiry_s) +

@@ -25,8 +25,27 @@ void requireFinite(double v, const std::string& field) {
 }
 
 // Both scene types have the same accessors: one implementation for the two.
+void requireAtMost(std::size_t count, std::size_t limit, const char* field, const char* unit,
+                   const char* limit_name) {
+  if (count > limit) {
+    throw InvalidSceneError("sceneFromMsg: " + std::string(field) + " has " +
+                            std::to_string(count) + " " + unit + ", more than " + limit_name +
+                            " = " + std::to_string(limit));
+  }
+}
+
 template <typename SceneMsg>
-SceneInput convertScene(const SceneMsg& in) {
+SceneInput convertScene(const SceneMsg& in, const SceneLimits& limits) {
+  // Sizes first: nothing below copies or iterates more than the limits allow.
+  requireAtMost(in.humans().size(), limits.max_humans, "humans", "entries", "max_humans");
+  requireAtMost(in.objects().size(), limits.max_objects, "objects", "entries", "max_objects");
+  requireAtMost(in.walls().points().size(), limits.max_room_points, "walls.points", "points",
+                "max_room_points");
+  requireAtMost(in.interactions().size(), limits.max_interactions, "interactions", "entries",
+                "max_interactions");
+  requireAtMost(in.header().frame_id().size(), kMaxFrameIdLength, "header.frame_id", "bytes",
+                "kMaxFrameIdLength");
+
   SceneInput out;
   out.robot_id = in.robot_id().to_string();
   out.stamp = in.header().stamp();
@@ -241,11 +260,11 @@ geo::Quaternion_ quaternionFromYaw(double yaw) {
   return q;
 }
 
-SceneInput sceneFromMsg(const msg::Scene_& in) {
-  return convertScene(in);
+SceneInput sceneFromMsg(const msg::Scene_& in, const SceneLimits& limits) {
+  return convertScene(in, limits);
 }
-SceneInput sceneFromMsg(const msg::KeyedScene_& in) {
-  return convertScene(in);
+SceneInput sceneFromMsg(const msg::KeyedScene_& in, const SceneLimits& limits) {
+  return convertScene(in, limits);
 }
 
 void sceneToMsg(const Scene& scene, msg::Scene_& out) {

@@ -2,7 +2,7 @@
 // flag and the YAML keys.
 //
 //   sngnn2d_node --model FILE [--config FILE.yaml] [--domain N] [--qos FILE.xml]
-//                [--ros2-namespace NS] [--threads N]
+//                [--ros2-namespace NS] [--threads N] [--max-robots N]
 //
 // Exit codes: 0 clean stop (SIGINT, SIGTERM, --duration), 1 runtime failure, 2 bad arguments or
 // configuration (QoS file or profile included), 3 model not loadable.
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
       "Reads scenes, publishes cost maps (docs/component.md)."};
   NodeConfig config;
   std::string model, config_file, log_level;
-  int domain = 0, threads = 1;
+  int domain = 0, threads = 1, max_robots = 64, max_robot_ids = 1024;
   std::vector<std::string> qos_files, namespaces;
   double expiry_s = 0.0, duration_s = 0.0;
   auto* o_model = app.add_option("--model", model, "Model file (required)");
@@ -72,6 +72,10 @@ int main(int argc, char** argv) {
                               "Serve ROS 2 namespace NS: read rt/NS/scene, publish rt/NS/costmap "
                               "(nav_msgs/msg/OccupancyGrid); repeatable");
   auto* o_threads = app.add_option("--threads", threads, "Worker threads running the engine");
+  auto* o_max_robots =
+      app.add_option("--max-robots", max_robots, "Robots served at once (1..4096), bounds memory");
+  auto* o_max_robot_ids = app.add_option(
+      "--max-robot-ids", max_robot_ids, "Distinct robot ids over the node's life (native topic)");
   auto* o_expiry =
       app.add_option("--expiry", expiry_s, "Drop scenes older than this [s] (0: never)");
   auto* o_log = app.add_option("--log-level", log_level, "debug, info, warning or error");
@@ -90,6 +94,8 @@ int main(int argc, char** argv) {
     if (o_qos->count()) config.qos_files.assign(qos_files.begin(), qos_files.end());
     if (o_ns->count()) config.component.ros2_namespaces = namespaces;
     if (o_threads->count()) config.component.threads = threads;
+    if (o_max_robots->count()) config.component.max_robots = max_robots;
+    if (o_max_robot_ids->count()) config.component.max_robot_ids = max_robot_ids;
     if (o_expiry->count()) config.component.scene_expiry_s = expiry_s;
     if (o_log->count()) config.log_level = log_level;
     if (config.qos_files.empty()) config.qos_files.push_back(shippedQosFile());

@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
   o_scenes->excludes(o_gen);
 #else
   (void)generate_seed;
+  (void)o_scenes;
 #endif
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--rate", rate, "Scenes per second per robot [Hz]")

@@ -52,6 +52,8 @@ model: models/m.model
 domain: 17
 qos_files: [profiles.xml]
 threads: 3
+max_robots: 8
+max_robot_ids: 100
 scene_expiry_s: 0.25
 ros2_namespaces: [robot1, /fleet/robot2/]
 topics: {scene: my/scene}
@@ -66,6 +68,8 @@ limits: {max_humans: 100}
   ASSERT_EQ(n.qos_files.size(), 1u);
   EXPECT_EQ(n.qos_files[0], file.parent_path() / "profiles.xml");
   EXPECT_EQ(n.component.threads, 3);
+  EXPECT_EQ(n.component.max_robots, 8);
+  EXPECT_EQ(n.component.max_robot_ids, 100);
   EXPECT_DOUBLE_EQ(n.component.scene_expiry_s, 0.25);
   EXPECT_EQ(n.component.ros2_namespaces.size(), 2u);
   EXPECT_EQ(n.component.topics.scene, "my/scene");
@@ -99,6 +103,15 @@ TEST(Config, ValidationNamesFieldAndRule) {
   ComponentConfig c;
   c.threads = 0;
   EXPECT_NE(errorOf([&] { validate(c); }).find("threads = 0"), std::string::npos);
+  c = {};
+  c.max_robots = 0;
+  EXPECT_NE(errorOf([&] { validate(c); }).find("max_robots = 0 must be in [1, 4096]"),
+            std::string::npos);
+  c = {};
+  c.max_robots = 10;
+  c.max_robot_ids = 5;
+  EXPECT_NE(errorOf([&] { validate(c); }).find("max_robot_ids = 5 must be in [max_robots = 10"),
+            std::string::npos);
   c = {};
   c.ros2_namespaces = {"1robot"};
   EXPECT_NE(errorOf([&] { validate(c); }).find("'1robot'"), std::string::npos);

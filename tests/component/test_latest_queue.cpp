@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <thread>
 
 #include "sngnn2d/component/latest_queue.hpp"
@@ -9,9 +10,9 @@ namespace {
 
 TEST(LatestQueue, KeepsOnlyTheNewestJobPerRobot) {
   LatestQueue<int> q;
-  EXPECT_FALSE(q.push("a", 1));
-  EXPECT_TRUE(q.push("a", 2));
-  EXPECT_TRUE(q.push("a", 3));
+  EXPECT_EQ(q.push("a", 1), PushResult::kQueued);
+  EXPECT_EQ(q.push("a", 2), PushResult::kReplaced);
+  EXPECT_EQ(q.push("a", 3), PushResult::kReplaced);
   EXPECT_EQ(q.waiting(), 1u);
   auto job = q.pop();
   ASSERT_TRUE(job);
@@ -64,7 +65,52 @@ TEST(LatestQueue, CloseWakesWaitingWorkers) {
   std::thread worker([&] { EXPECT_FALSE(q.pop().has_value()); });
   q.close();
   worker.join();
-  EXPECT_FALSE(q.push("a", 1));
+  EXPECT_EQ(q.push("a", 1), PushResult::kClosed);
+}
+
+TEST(LatestQueue, ANewRobotTakesTheSlotOfTheRobotIdleLongest) {
+  LatestQueue<int> q(2);
+  q.push("a", 1);
+  q.push("b", 1);
+  for (int i = 0; i < 2; ++i) {  // both processed: idle, "a" the longest
+    auto job = q.pop();
+    ASSERT_TRUE(job.has_value());
+    q.done(job->first);
+  }
+  q.push("b", 2);  // "b" is busy again after this pop, "a" is idle
+  auto b = q.pop();
+  ASSERT_TRUE(b.has_value());
+  EXPECT_EQ(b->first, "b");
+  EXPECT_EQ(q.push("c", 1), PushResult::kQueued);  // forgets "a", not the busy "b"
+  EXPECT_EQ(q.robots(), 2u);
+  q.done("b");
+  auto c = q.pop();
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->first, "c");
+  EXPECT_EQ(c->second, 1);
+}
+
+TEST(LatestQueue, RefusesANewRobotWhenNoSlotIsIdle) {
+  LatestQueue<int> q(2);
+  EXPECT_EQ(q.push("a", 1), PushResult::kQueued);
+  EXPECT_EQ(q.push("b", 1), PushResult::kQueued);
+  EXPECT_EQ(q.push("c", 1), PushResult::kFull);  // a and b both wait
+  EXPECT_EQ(q.push("a", 2), PushResult::kReplaced);  // known robots are still served
+  EXPECT_EQ(q.robots(), 2u);
+  EXPECT_EQ(q.waiting(), 2u);
+}
+
+TEST(LatestQueue, ManyDistinctRobotsKeepMemoryBounded) {
+  LatestQueue<int> q(8);
+  for (int i = 0; i < 10000; ++i) {
+    char robot[16];
+    std::snprintf(robot, sizeof robot, "r%d", i);
+    ASSERT_EQ(q.push(robot, i), PushResult::kQueued);
+    auto job = q.pop();
+    ASSERT_TRUE(job.has_value());
+    q.done(job->first);
+  }
+  EXPECT_LE(q.robots(), 8u);
 }
 
 }  // namespace

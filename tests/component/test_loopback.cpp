@@ -344,5 +344,85 @@ TEST(Loopback, Ros2NamespaceServesOccupancyGridAndRawCostMap) {
   EXPECT_TRUE(matricesNear(comp::costFromMsg(*r), cost, 1e-6));
 }
 
+// "<prefix><i>" (snprintf: g++ 12 warns falsely, -Wrestrict, on "m" + std::to_string(i)).
+std::string robotId(const char* prefix, int i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%s%d", prefix, i);
+  return name;
+}
+
+// Fast DDS keeps at most 10 instances per keyed reader and writer unless told otherwise: the
+// component sizes its keyed entities for max_robot_ids, so robot 11 and beyond are answered too.
+TEST(Loopback, MoreRobotsThanFastDdsDefaultInstanceLimitAreAllAnswered) {
+  comp::ComponentConfig config = testConfig();
+  config.qos.costmap_writer = "sngnn2d_reliable";
+  Rig rig(kDomainBase + 10, config, "sngnn2d_reliable");
+  ASSERT_TRUE(rig.matched());
+  constexpr int kRobots = 24;
+  auto robotName = [](int i) { return robotId("m", i); };
+  for (int i = 0; i < kRobots; ++i) {
+    auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(i % 3), robotName(i), 1);
+    ASSERT_TRUE(rig.writer.write(m)) << "the test's writer refused robot " << i;
+    std::this_thread::sleep_for(5ms);  // a scene rate, not a synchronisation
+  }
+  for (int i = 0; i < kRobots; ++i) {
+    const std::string robot = robotName(i);
+    auto map = rig.maps.waitFor([&](const auto& m) { return m.robot_id().to_string() == robot; });
+    EXPECT_TRUE(map.has_value()) << "no map for " << robot;
+  }
+  EXPECT_EQ(rig.node.status().write_failed, 0u);
+}
+
+// A fleet larger than max_robots, one robot after another: each new robot takes the slot of the
+// robot idle longest, every robot is answered, memory stays at max_robots slots.
+TEST(Loopback, RobotsBeyondMaxRobotsTakeTheSlotsOfIdleOnes) {
+  comp::ComponentConfig config = testConfig();
+  config.max_robots = 3;
+  config.qos.costmap_writer = "sngnn2d_reliable";
+  Rig rig(kDomainBase + 11, config, "sngnn2d_reliable");
+  ASSERT_TRUE(rig.matched());
+  for (int i = 0; i < 14; ++i) {  // beyond Fast DDS's default 10 instances too
+    const std::string robot = robotId("e", i);
+    auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(i % 3), robot, 1);
+    ASSERT_TRUE(rig.writer.write(m));
+    auto map = rig.maps.waitFor([&](const auto& m) { return m.robot_id().to_string() == robot; });
+    ASSERT_TRUE(map.has_value()) << "no map for " << robot;
+  }
+  const auto status = rig.node.status();
+  EXPECT_LE(status.robots, 3u);
+  EXPECT_EQ(status.rejected_invalid, 0u);
+  EXPECT_EQ(status.write_failed, 0u);
+  EXPECT_EQ(status.published, 14u);
+}
+
+// Beyond max_robot_ids distinct robot ids the map writer has no instance left: the map is
+// refused and counted, and the robots already known keep being answered.
+TEST(Loopback, RobotIdsBeyondMaxRobotIdsAreCountedAndKnownRobotsStillServed) {
+  comp::ComponentConfig config = testConfig();
+  config.max_robots = 2;
+  config.max_robot_ids = 3;
+  config.qos.costmap_writer = "sngnn2d_reliable";
+  Rig rig(kDomainBase + 12, config, "sngnn2d_reliable");
+  ASSERT_TRUE(rig.matched());
+  auto send = [&](const std::string& robot, std::uint32_t seq) {
+    auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(0), robot, seq);
+    return rig.writer.write(m);
+  };
+  auto mapOf = [&](const std::string& robot, std::uint32_t seq) {
+    return rig.maps.waitFor([&](const auto& m) {
+      return m.robot_id().to_string() == robot && m.sequence_number() == seq;
+    });
+  };
+  for (const char* robot : {"a", "b", "c"}) {
+    ASSERT_TRUE(send(robot, 1));
+    ASSERT_TRUE(mapOf(robot, 1).has_value()) << robot;
+  }
+  ASSERT_TRUE(send("d", 1));  // a fourth id: the node's writer has no instance for it
+  EXPECT_TRUE(waitUntil([&] { return rig.node.status().write_failed == 1; }));
+  ASSERT_TRUE(send("a", 2));  // a known robot is still answered
+  EXPECT_TRUE(mapOf("a", 2).has_value());
+  EXPECT_EQ(rig.node.status().published, 4u);
+}
+
 }  // namespace
 }  // namespace sngnn2d::test

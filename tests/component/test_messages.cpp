@@ -74,6 +74,35 @@ TEST(Messages, BadPosesAreRejectedWithTheField) {
   EXPECT_THROW(sceneFromMsg(m), InvalidSceneError);
 }
 
+// Sizes are checked against the limits before anything is converted; the message names the field,
+// the count and the limit.
+TEST(Messages, OversizedSequencesAreRejectedBeforeConversion) {
+  auto errorOf = [](const msg::KeyedScene_& m, const SceneLimits& limits) {
+    try {
+      sceneFromMsg(m, limits);
+    } catch (const InvalidSceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  SceneLimits limits;
+  limits.max_humans = 2;
+  limits.max_room_points = 3;
+  msg::KeyedScene_ m;
+  m.robot_pose().orientation(quaternionFromYaw(0.0));
+  m.humans(std::vector<msg::Human_>(3));
+  EXPECT_EQ(errorOf(m, limits), "sceneFromMsg: humans has 3 entries, more than max_humans = 2");
+  m.humans({});
+  m.walls().points(std::vector<geo::Point32_>(4));
+  EXPECT_EQ(errorOf(m, limits),
+            "sceneFromMsg: walls.points has 4 points, more than max_room_points = 3");
+  m.walls().points({});
+  m.header().frame_id(std::string(kMaxFrameIdLength + 1, 'f'));
+  EXPECT_NE(errorOf(m, limits).find("header.frame_id has 257 bytes"), std::string::npos);
+  m.header().frame_id("map");
+  EXPECT_EQ(errorOf(m, limits), "");
+}
+
 TEST(Messages, CostMapRoundTripKeepsTheCellOrder) {
   MapF cost(kMapSize, kMapSize);
   for (int r = 0; r < kMapSize; ++r) {

@@ -62,6 +62,15 @@ struct ComponentConfig {
   Outputs outputs;
   /// Worker threads running the engine (1..64).
   int threads = 1;
+  /// Robots served at once (1..4096): the newest-scene queue holds one slot per robot, so this
+  /// bounds the component's memory. A new robot takes the slot of the robot idle longest; when
+  /// every slot has a scene waiting or in work, its scene is rejected (counted, named in Status).
+  int max_robots = 64;
+  /// Distinct robot ids the native (keyed) topics carry over the component's life (1..65536): the
+  /// keyed scene reader and map writer are sized for this many instances. Fast DDS 2.9 keeps a
+  /// writer instance (with its last map, about 22 KB) until the writer is deleted, even when
+  /// unregistered; a map for a robot id beyond this is refused and counted in write_failed.
+  int max_robot_ids = 1024;
   /// Scenes older than this when their turn comes are dropped [s]; 0 disables the check. Age is
   /// measured from the scene's header stamp (wall clock), or from its arrival when the stamp is 0.
   double scene_expiry_s = 1.0;

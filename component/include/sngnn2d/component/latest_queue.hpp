@@ -6,10 +6,15 @@
 // pop() takes the robot at the front, so robots interleave round-robin whatever their rates. A
 // robot being processed is not handed out again until done(): jobs of one robot are processed in
 // order, one at a time, while several workers serve different robots.
+//
+// Memory is bounded: at most `capacity` robots have a slot. A new robot arriving when every slot
+// is taken takes the slot of the robot idle longest (nothing waiting, nothing in work: forgetting
+// it loses nothing); when no slot is idle its job is refused (PushResult::kFull).
 #pragma once
 
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <deque>
 #include <mutex>
 #include <optional>
@@ -19,21 +24,40 @@
 
 namespace sngnn2d::component {
 
+/// What push() did with a job.
+enum class PushResult {
+  kQueued,    ///< waiting for a worker
+  kReplaced,  ///< waiting, and it replaced an older waiting job of the same robot (stale)
+  kFull,      ///< refused: a new robot and every one of the `capacity` slots is in use
+  kClosed,    ///< refused: the queue is closed
+};
+
 template <typename Job>
 class LatestQueue {
  public:
-  /// Stores `job` as the newest of `robot`. @return true when it replaced a waiting job (stale).
-  /// Jobs pushed after close() are dropped (and reported as not stale).
-  bool push(const std::string& robot, Job job) {
+  /// Default capacity, matching ComponentConfig::max_robots.
+  static constexpr std::size_t kDefaultCapacity = 64;
+
+  explicit LatestQueue(std::size_t capacity = kDefaultCapacity)
+      : capacity_(capacity == 0 ? 1 : capacity) {}
+
+  /// Stores `job` as the newest of `robot`.
+  PushResult push(const std::string& robot, Job job) {
     std::unique_lock lock(mutex_);
-    if (closed_) return false;
-    Slot& slot = slots_[robot];
+    if (closed_) return PushResult::kClosed;
+    auto it = slots_.find(robot);
+    if (it == slots_.end()) {
+      if (slots_.size() >= capacity_ && !evictIdleLocked()) return PushResult::kFull;
+      it = slots_.emplace(robot, Slot{}).first;
+    }
+    Slot& slot = it->second;
+    slot.last_push = ++clock_;
     const bool replaced = slot.pending.has_value();
     slot.pending = std::move(job);
     if (!replaced && !slot.busy) ready_.push_back(robot);
     lock.unlock();
     if (!replaced) cv_.notify_one();
-    return replaced;
+    return replaced ? PushResult::kReplaced : PushResult::kQueued;
   }
 
   /// Blocks until a job is ready or the queue is closed (then std::nullopt). The caller must
@@ -73,11 +97,13 @@ class LatestQueue {
     cv_.notify_all();
   }
 
-  /// Robots ever pushed.
+  /// Robots holding a slot (at most capacity()).
   std::size_t robots() const {
     std::lock_guard lock(mutex_);
     return slots_.size();
   }
+
+  std::size_t capacity() const { return capacity_; }
 
   /// Jobs waiting (at most one per robot).
   std::size_t waiting() const {
@@ -91,7 +117,24 @@ class LatestQueue {
   struct Slot {
     std::optional<Job> pending;
     bool busy = false;
+    std::uint64_t last_push = 0;
   };
+
+  // Forgets the robot idle longest. O(capacity), only when a new robot finds every slot taken.
+  bool evictIdleLocked() {
+    auto oldest = slots_.end();
+    for (auto it = slots_.begin(); it != slots_.end(); ++it) {
+      const Slot& s = it->second;
+      if (s.busy || s.pending.has_value()) continue;
+      if (oldest == slots_.end() || s.last_push < oldest->second.last_push) oldest = it;
+    }
+    if (oldest == slots_.end()) return false;
+    slots_.erase(oldest);
+    return true;
+  }
+
+  std::size_t capacity_;
+  std::uint64_t clock_ = 0;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::unordered_map<std::string, Slot> slots_;

@@ -15,6 +15,7 @@
 #include "nav_msgsPubSubTypes.h"
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/scene.hpp"
+#include "sngnn2d/validate.hpp"
 #include "sngnn2d_msgs.h"
 #include "sngnn2d_msgsPubSubTypes.h"
 #include "std_msgs.h"
@@ -63,11 +64,16 @@ std::optional<double> stampAgeUs(const builtin_interfaces::msg::dds_::Time_& sta
 double yawFromQuaternion(const geo::Quaternion_& q, const std::string& field);
 geo::Quaternion_ quaternionFromYaw(double yaw);
 
-/// Converts a received scene into the robot frame. Does not validate ranges or ids (call
-/// validateScene / checkScene) but rejects what cannot be converted: a non-finite or non-planar
-/// pose. @throws InvalidSceneError naming the field.
-SceneInput sceneFromMsg(const msg::Scene_& in);
-SceneInput sceneFromMsg(const msg::KeyedScene_& in);
+/// Longest header.frame_id a scene may carry [bytes] (it is echoed in every map).
+inline constexpr std::size_t kMaxFrameIdLength = 256;
+
+/// Converts a received scene into the robot frame. Checks first, before copying anything, the
+/// sizes against `limits` (humans, objects, walls.points, interactions) and header.frame_id against
+/// kMaxFrameIdLength, then rejects what cannot be converted: a non-finite or non-planar pose, a
+/// non-finite coordinate. Does not validate ranges or ids (call validateScene / checkScene after).
+/// @throws InvalidSceneError naming the field and the value.
+SceneInput sceneFromMsg(const msg::Scene_& in, const SceneLimits& limits = {});
+SceneInput sceneFromMsg(const msg::KeyedScene_& in, const SceneLimits& limits = {});
 
 /// Fills a scene message from a robot-frame engine scene (identity pose), for senders.
 /// robot_id longer than kMaxRobotIdLength is rejected by the caller, not truncated here.

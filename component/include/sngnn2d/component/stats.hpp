@@ -29,7 +29,7 @@ class LatencyWindow {
 /// A copy of the component's counters at one moment (the fields of Status_).
 struct StatusSnapshot {
   std::uint64_t received = 0;          ///< scenes taken from the readers
-  std::uint64_t published = 0;         ///< maps published (one per answered scene)
+  std::uint64_t published = 0;         ///< scenes answered: every map writer accepted the map
   std::uint64_t dropped_stale = 0;     ///< replaced by a newer scene of the same robot
   std::uint64_t dropped_expired = 0;   ///< older than scene_expiry_s when their turn came
   std::uint64_t rejected_invalid = 0;  ///< failed conversion or validation
@@ -45,6 +45,7 @@ struct StatusSnapshot {
   double latency_max_us = 0.0;
   double inference_p50_us = 0.0;  ///< [us] engine only (graph + forward)
   double inference_p99_us = 0.0;
+  std::uint64_t write_failed = 0;  ///< answered scenes whose map a writer refused (not published)
 };
 
 }  // namespace sngnn2d::component

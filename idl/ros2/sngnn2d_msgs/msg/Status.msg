@@ -18,3 +18,4 @@ float64 latency_p99_us
 float64 latency_max_us
 float64 inference_p50_us         # [us] engine time only
 float64 inference_p99_us
+uint64 write_failed              # answered scenes whose map a writer refused (not in published)
