@@ -144,6 +144,56 @@
       </qos>
     </data_reader>
 
+    <!-- real-time, exclusive ownership: as sngnn2d_realtime, but a reader takes each robot's
+         maps from one writer only, the strongest alive one (hot standby: run two nodes with
+         different ownership_strength). Writers assert liveliness every 250 ms and are declared
+         lost after 1 s, so a killed node is replaced within about a second. Both ends must use
+         an exclusive profile (a shared-ownership reader does not match an exclusive writer). -->
+    <data_writer profile_name="sngnn2d_realtime_exclusive">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>1</sec><nanosec>0</nanosec></period></deadline>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <ownershipStrength><value>0</value></ownershipStrength>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period>
+        </liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="sngnn2d_realtime_exclusive">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>2</sec><nanosec>0</nanosec></period></deadline>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>1</sec><nanosec>0</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
+
     <!-- reliable: every sample of the last 10 per robot is delivered or retried. -->
     <data_writer profile_name="sngnn2d_reliable">
       <topic>

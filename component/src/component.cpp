@@ -215,9 +215,11 @@ struct Component::Impl {
     const auto& o = config_.outputs;
     if (o.native_costmap) {
       costmap_topic_ = makeTopic(participant_, t.costmap, kKeyedCostMapTypeName);
-      costmap_writer_ = makeWriter(*publisher_, *costmap_topic_,
-                                   sizedForRobotIds(writerQos(q.costmap_writer)),
-                                   &map_writer_listener_);
+      dds::DataWriterQos qos = sizedForRobotIds(writerQos(q.costmap_writer));
+      if (config_.ownership_strength >= 0) {
+        qos.ownership_strength().value = static_cast<std::uint32_t>(config_.ownership_strength);
+      }
+      costmap_writer_ = makeWriter(*publisher_, *costmap_topic_, qos, &map_writer_listener_);
     }
     if (o.status) {
       status_topic_ = makeTopic(participant_, t.status, kStatusTypeName);

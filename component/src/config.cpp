@@ -97,7 +97,7 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
   if (root.IsNull()) return;  // an empty file changes nothing
   checkKeys(root,
             {"model", "domain", "qos_files", "log_level", "node_name", "threads", "max_robots",
-             "max_robot_ids",             "scene_expiry_s", "status_period_s", "robot_frame", "native_input", "ros2_namespaces",
+             "max_robot_ids", "ownership_strength",             "scene_expiry_s", "status_period_s", "robot_frame", "native_input", "ros2_namespaces",
              "topics", "qos", "outputs", "limits"},
             where, "");
   // Relative paths in the file are relative to the file's folder.
@@ -123,6 +123,7 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
   read(root, "threads", c.threads, where, "");
   read(root, "max_robots", c.max_robots, where, "");
   read(root, "max_robot_ids", c.max_robot_ids, where, "");
+  read(root, "ownership_strength", c.ownership_strength, where, "");
   read(root, "scene_expiry_s", c.scene_expiry_s, where, "");
   read(root, "status_period_s", c.status_period_s, where, "");
   read(root, "robot_frame", c.robot_frame, where, "");
@@ -180,6 +181,10 @@ void validate(const ComponentConfig& c) {
   }
   if (c.max_robots < 1 || c.max_robots > 4096) {
     fail(where, "max_robots = " + std::to_string(c.max_robots) + " must be in [1, 4096]");
+  }
+  if (c.ownership_strength < -1 || c.ownership_strength > 2147483647) {
+    fail(where, "ownership_strength = " + std::to_string(c.ownership_strength) +
+                    " must be -1 (the profile's) or in [0, 2147483647]");
   }
   if (c.max_robot_ids < c.max_robots || c.max_robot_ids > 65536) {
     fail(where, "max_robot_ids = " + std::to_string(c.max_robot_ids) +

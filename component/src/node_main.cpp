@@ -76,6 +76,10 @@ int main(int argc, char** argv) {
       app.add_option("--max-robots", max_robots, "Robots served at once (1..4096), bounds memory");
   auto* o_max_robot_ids = app.add_option(
       "--max-robot-ids", max_robot_ids, "Distinct robot ids over the node's life (native topic)");
+  std::int64_t ownership_strength = -1;
+  auto* o_strength = app.add_option(
+      "--ownership-strength", ownership_strength,
+      "Strength of the map writer under exclusive ownership (docs/robustness.md)");
   auto* o_expiry =
       app.add_option("--expiry", expiry_s, "Drop scenes older than this [s] (0: never)");
   auto* o_log = app.add_option("--log-level", log_level, "debug, info, warning or error");
@@ -96,6 +100,7 @@ int main(int argc, char** argv) {
     if (o_threads->count()) config.component.threads = threads;
     if (o_max_robots->count()) config.component.max_robots = max_robots;
     if (o_max_robot_ids->count()) config.component.max_robot_ids = max_robot_ids;
+    if (o_strength->count()) config.component.ownership_strength = ownership_strength;
     if (o_expiry->count()) config.component.scene_expiry_s = expiry_s;
     if (o_log->count()) config.log_level = log_level;
     if (config.qos_files.empty()) config.qos_files.push_back(shippedQosFile());

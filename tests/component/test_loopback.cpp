@@ -424,5 +424,63 @@ TEST(Loopback, RobotIdsBeyondMaxRobotIdsAreCountedAndKnownRobotsStillServed) {
   EXPECT_EQ(rig.node.status().published, 4u);
 }
 
+// Two nodes on the same topics with exclusive ownership (hot standby): a reader with the exclusive
+// profile takes each robot's maps from the strongest node only; when that node stops, the other's
+// maps arrive. (With the default shared ownership both answer: Faults.SecondNode*.)
+TEST(Loopback, ExclusiveOwnershipTakesMapsFromTheStrongestNodeAndFailsOver) {
+  const int domain = kDomainBase + 13;
+  auto engineNamed = [](const std::string& name) {
+    Model model = loadModel(testModelPath());
+    model.header.name = name;
+    return std::make_shared<const Engine>(std::move(model));
+  };
+  auto nodeConfig = [](std::int64_t strength) {
+    comp::ComponentConfig c = testConfig();
+    c.qos.costmap_writer = "sngnn2d_realtime_exclusive";
+    c.ownership_strength = strength;
+    return c;
+  };
+  auto weak_participant = testParticipant(domain);
+  comp::Component weak(*weak_participant, nodeConfig(10), engineNamed("weak"), testLogger());
+  auto strong_participant = testParticipant(domain);
+  auto strong = std::make_unique<comp::Component>(*strong_participant, nodeConfig(20),
+                                                  engineNamed("strong"), testLogger());
+  auto app = testParticipant(domain);
+  SceneWriter writer(*app, weak.config().topics.scene, "sngnn2d_realtime");
+  MapReader maps(*app, weak.config().topics.costmap, "sngnn2d_realtime_exclusive");
+  ASSERT_TRUE(writer.waitForMatch());
+  ASSERT_TRUE(waitUntil([&] { return maps.matched() == 2; })) << "both map writers must match";
+
+  std::uint32_t seq = 0;
+  // Sends scenes until a map of `seq` arrives, and returns the name of the model that made it.
+  auto answerer = [&]() -> std::string {
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(0), "owned", ++seq);
+      if (!writer.write(m)) return "write failed";
+      const std::uint32_t want = seq;
+      auto map = maps.waitFor([&](const auto& x) { return x.sequence_number() == want; }, 200ms);
+      if (map) return map->model().name();
+    }
+    return "no map";
+  };
+  // Ownership of an instance goes to the strongest writer that has written it: the very first map
+  // of a robot may come from the weaker node if its map arrives first. Once the strong node has
+  // written the robot's instance, every map is the strong node's.
+  std::string first;
+  ASSERT_TRUE(waitUntil([&] { return (first = answerer()) == "strong"; }, 20s)) << first;
+  const std::size_t owned_from = maps.samples().size();
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(answerer(), "strong");
+  const auto owned = maps.samples();
+  const std::size_t before = owned.size();
+  for (std::size_t i = owned_from; i < owned.size(); ++i) {
+    EXPECT_EQ(owned[i].model().name(), "strong") << "map " << i;
+  }
+  strong->stop();  // its writer leaves: ownership passes to the weaker node
+  strong.reset();
+  std::string name;
+  ASSERT_TRUE(waitUntil([&] { return (name = answerer()) == "weak"; }, 20s)) << name;
+  EXPECT_GT(maps.samples().size(), before);
+}
+
 }  // namespace
 }  // namespace sngnn2d::test

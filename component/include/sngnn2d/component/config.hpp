@@ -76,6 +76,10 @@ struct ComponentConfig {
   double scene_expiry_s = 1.0;
   /// Period of the Status sample [s] (also sent on every rejection); 0: only on rejections.
   double status_period_s = 1.0;
+  /// Strength of the native map writer under exclusive ownership (qos.costmap_writer =
+  /// "sngnn2d_realtime_exclusive"): readers with an exclusive profile take each robot's maps from
+  /// the strongest alive writer only. -1 keeps the profile's value; otherwise 0..2^31-1.
+  std::int64_t ownership_strength = -1;
   /// Name of the robot frame written in the maps' header.frame_id.
   std::string robot_frame = "base_link";
   /// Limits applied to every scene (the engine's defaults).
