@@ -155,8 +155,8 @@ void BM_EndToEnd(benchmark::State& state) {
   Node node(domain, profile);
 
   comp::ParticipantPtr participant = comp::makeParticipant(domain, profile);
-  comp::registerType(*participant, fdds::TypeSupport(new comp::msg::KeyedScene_PubSubType()));
-  comp::registerType(*participant, fdds::TypeSupport(new comp::msg::KeyedCostMap_PubSubType()));
+  comp::registerType(*participant, fdds::TypeSupport(new comp::KeyedScenePubSubType()));
+  comp::registerType(*participant, fdds::TypeSupport(new comp::KeyedCostMapPubSubType()));
   comp::PublisherPtr publisher = comp::makePublisher(*participant);
   comp::SubscriberPtr subscriber = comp::makeSubscriber(*participant);
   fdds::DataWriterQos wqos;

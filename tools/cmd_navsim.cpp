@@ -99,8 +99,8 @@ class DdsCostSource final : public sim::SocialCostSource,
     config.scene_expiry_s = 0.0;  // a loaded machine must not drop the simulator's scenes
     logger_ = std::make_shared<comp::Logger>(LogLevel::Warning);
     node_ = std::make_unique<comp::Component>(*participant_, config, engine, logger_);
-    using ScenePS = ::sngnn2d_msgs::msg::dds_::KeyedScene_PubSubType;
-    using MapPS = ::sngnn2d_msgs::msg::dds_::KeyedCostMap_PubSubType;
+    using ScenePS = ::sngnn2d::component::KeyedScenePubSubType;
+    using MapPS = ::sngnn2d::component::KeyedCostMapPubSubType;
     comp::registerType(*participant_, dds::TypeSupport(new ScenePS()));
     comp::registerType(*participant_, dds::TypeSupport(new MapPS()));
     publisher_ = comp::makePublisher(*participant_);

@@ -199,8 +199,8 @@ struct Component::Impl {
   }
 
   void createEntities() {
-    registerType(participant_, typeSupport<msg::KeyedScene_PubSubType>());
-    registerType(participant_, typeSupport<msg::KeyedCostMap_PubSubType>());
+    registerType(participant_, typeSupport<KeyedScenePubSubType>());
+    registerType(participant_, typeSupport<KeyedCostMapPubSubType>());
     registerType(participant_, typeSupport<msg::Status_PubSubType>());
     if (!config_.ros2_namespaces.empty()) {
       registerType(participant_, typeSupport<msg::Scene_PubSubType>());

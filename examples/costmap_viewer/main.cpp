@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
     comp::TopicPtr topic;
     comp::ReaderPtr reader;
     if (ns.empty()) {
-      comp::registerType(*participant, fdds::TypeSupport(new comp::msg::KeyedCostMap_PubSubType()));
+      comp::registerType(*participant, fdds::TypeSupport(new comp::KeyedCostMapPubSubType()));
       topic = comp::makeTopic(*participant, "sngnn2d/costmap", comp::kKeyedCostMapTypeName);
       reader = comp::makeReader(*subscriber, *topic, qos, &native);
     } else {

@@ -131,7 +131,7 @@ int main(int argc, char** argv) {
     }
     std::vector<Output> outputs;
     if (!robot_ids.empty()) {
-      comp::registerType(*participant, fdds::TypeSupport(new comp::msg::KeyedScene_PubSubType()));
+      comp::registerType(*participant, fdds::TypeSupport(new comp::KeyedScenePubSubType()));
       auto topic = comp::makeTopic(*participant, "sngnn2d/scene", comp::kKeyedSceneTypeName);
       auto writer = comp::makeWriter(*publisher, *topic, qos);
       for (const auto& id : robot_ids) {

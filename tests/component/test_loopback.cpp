@@ -9,8 +9,8 @@
 namespace sngnn2d::test {
 namespace {
 
-using SceneWriter = TestWriter<comp::msg::KeyedScene_PubSubType>;
-using MapReader = TestReader<comp::msg::KeyedCostMap_PubSubType>;
+using SceneWriter = TestWriter<comp::KeyedScenePubSubType>;
+using MapReader = TestReader<comp::KeyedCostMapPubSubType>;
 using StatusReader = TestReader<comp::msg::Status_PubSubType>;
 
 constexpr int kDomainBase = 41;
@@ -480,6 +480,34 @@ TEST(Loopback, ExclusiveOwnershipTakesMapsFromTheStrongestNodeAndFailsOver) {
   std::string name;
   ASSERT_TRUE(waitUntil([&] { return (name = answerer()) == "weak"; }, 20s)) << name;
   EXPECT_GT(maps.samples().size(), before);
+}
+
+// One robot is one instance whatever the other robots' id lengths (the generated key hash kept
+// the tail of a longer id: "a" after "robot_long1" became a second instance of "a").
+TEST(Loopback, RobotIdsOfDifferentLengthsAreOneInstanceEach) {
+  comp::ComponentConfig config = testConfig();
+  config.max_robots = 2;
+  config.max_robot_ids = 2;  // room for exactly the two robots
+  config.qos.costmap_writer = "sngnn2d_reliable";
+  Rig rig(kDomainBase + 14, config, "sngnn2d_reliable");
+  ASSERT_TRUE(rig.matched());
+  // "a" first while nothing longer was hashed, then after "robot_long1": the generated hash of the
+  // second "a" carried "robot_long1"'s tail.
+  for (std::uint32_t seq = 1; seq <= 5; ++seq) {
+    for (const char* robot : {"a", "robot_long1"}) {
+      auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(0), robot, seq);
+      ASSERT_TRUE(rig.writer.write(m));
+      const std::string id = robot;
+      ASSERT_TRUE(rig.maps
+                      .waitFor([&](const auto& x) {
+                        return x.robot_id().to_string() == id && x.sequence_number() == seq;
+                      })
+                      .has_value())
+          << id << " #" << seq;
+    }
+  }
+  EXPECT_EQ(rig.node.status().write_failed, 0u);
+  EXPECT_EQ(rig.node.status().published, 10u);
 }
 
 }  // namespace

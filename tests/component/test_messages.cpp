@@ -103,6 +103,42 @@ TEST(Messages, OversizedSequencesAreRejectedBeforeConversion) {
   EXPECT_EQ(errorOf(m, limits), "");
 }
 
+// The key hash of a keyed sample depends on its key only: zero-padded to 16 bytes (RTPS 9.6.3.8),
+// whatever was hashed before (fastddsgen 2.3's generated getKey leaves the previous key's tail).
+std::vector<unsigned> bytesOf(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
+  std::vector<unsigned> v;
+  for (std::size_t i = 0; i < 16; ++i) v.push_back(h.value[i]);
+  return v;
+}
+
+TEST(Messages, KeyHashIsZeroPaddedWhateverCameBefore) {
+  KeyedCostMapPubSubType type;
+  auto hashOf = [&](const std::string& robot) {
+    msg::KeyedCostMap_ m;
+    m.robot_id(robot);
+    eprosima::fastrtps::rtps::InstanceHandle_t handle;
+    EXPECT_TRUE(type.getKey(&m, &handle, false));
+    return bytesOf(handle);
+  };
+  const auto fresh = hashOf("r1");
+  // CDR big endian: length 3 (with the terminating zero), 'r', '1', '\0', then zeros.
+  EXPECT_EQ(fresh, (std::vector<unsigned>{0, 0, 0, 3, 'r', '1', 0, 0, 0, 0, 0, 0, 0, 0, 0, 0}));
+  hashOf("robot_long1");
+  EXPECT_EQ(hashOf("r1"), fresh);
+  msg::KeyedScene_PubSubType generated;  // what the generated code does, for the record
+  msg::KeyedScene_ s;
+  s.robot_id("robot_long1");
+  eprosima::fastrtps::rtps::InstanceHandle_t h;
+  generated.getKey(&s, &h, false);
+  s.robot_id("r1");
+  generated.getKey(&s, &h, false);
+  KeyedScenePubSubType fixed;
+  eprosima::fastrtps::rtps::InstanceHandle_t g;
+  fixed.getKey(&s, &g, false);
+  EXPECT_EQ(bytesOf(g), fresh);
+  EXPECT_NE(bytesOf(h), fresh) << "fastddsgen's getKey is fixed: keyed_types.hpp may go";
+}
+
 TEST(Messages, CostMapRoundTripKeepsTheCellOrder) {
   MapF cost(kMapSize, kMapSize);
   for (int r = 0; r < kMapSize; ++r) {

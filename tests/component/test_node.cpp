@@ -69,8 +69,8 @@ TEST(Node, AnswersAcrossProcessesAndStopsCleanlyOnSigterm) {
   Process node({"--model", testModelPath().string(), "--config", yaml.string(), "--domain",
                 std::to_string(domain), "--ros2-namespace", "robot1"});
   auto app = testParticipant(domain);
-  TestWriter<comp::msg::KeyedScene_PubSubType> writer(*app, "sngnn2d/scene", "sngnn2d_realtime");
-  TestReader<comp::msg::KeyedCostMap_PubSubType> maps(*app, "sngnn2d/costmap", "sngnn2d_realtime");
+  TestWriter<comp::KeyedScenePubSubType> writer(*app, "sngnn2d/scene", "sngnn2d_realtime");
+  TestReader<comp::KeyedCostMapPubSubType> maps(*app, "sngnn2d/costmap", "sngnn2d_realtime");
   TestReader<comp::msg::Status_PubSubType> status(*app, "sngnn2d/status", "sngnn2d_reliable");
   ASSERT_TRUE(writer.waitForMatch() && maps.waitForMatch()) << node.output();
   // The node's reader knows our writer once its Status says so.

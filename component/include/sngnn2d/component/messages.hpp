@@ -13,6 +13,7 @@
 #include "geometry_msgs.h"
 #include "nav_msgs.h"
 #include "nav_msgsPubSubTypes.h"
+#include "sngnn2d/component/keyed_types.hpp"
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/scene.hpp"
 #include "sngnn2d/validate.hpp"
