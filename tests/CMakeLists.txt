@@ -24,3 +24,10 @@ foreach(dir engine ${SNGNN2D_PARTS})
     add_subdirectory(${dir})
   endif()
 endforeach()
+add_subdirectory(soak)  # soak test of sngnn2d_node (needs the component; tests/soak/README.md)
+
+# Fuzz targets: replay ctests of the committed corpora (every build), libFuzzer binaries with
+# SNGNN2D_BUILD_FUZZERS (tests/fuzz/README.md).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()

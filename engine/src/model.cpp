@@ -2,6 +2,7 @@
 #include "sngnn2d/model.hpp"
 
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -538,8 +539,16 @@ GraphGeometry graphGeometryOf(const ModelHeader& h) {
 }
 
 Model loadModel(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ModelFileError("loadModel: '" + path.string() + "' is a directory, not a model file");
+  }
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw ModelFileError("loadModel: cannot open '" + path.string() + "'");
+  if (!f) {
+    const int error = errno;  // what the failed open said (no such file, permission denied, ...)
+    throw ModelFileError("loadModel: cannot open '" + path.string() + "': " +
+                         std::generic_category().message(error));
+  }
   f.seekg(0, std::ios::end);
   const auto size = static_cast<std::streamoff>(f.tellg());
   if (size < 0 || size > static_cast<std::streamoff>(1) << 31) {

@@ -13,6 +13,9 @@ find_program(SNGNN2D_FASTDDS_CLI fastdds)
 if(SNGNN2D_FASTDDS_CLI)
   add_test(NAME component_shm_clean COMMAND ${SNGNN2D_FASTDDS_CLI} shm clean)
   set_tests_properties(component_shm_clean PROPERTIES FIXTURES_SETUP sngnn2d_dds TIMEOUT 60)
+  # And after them: a process a test kills (SIGKILL) leaves its segments in /dev/shm.
+  add_test(NAME component_shm_clean_after COMMAND ${SNGNN2D_FASTDDS_CLI} shm clean)
+  set_tests_properties(component_shm_clean_after PROPERTIES FIXTURES_CLEANUP sngnn2d_dds TIMEOUT 60)
 endif()
 
 # sngnn2d_component_dds_test(<name> SOURCES ... LIBS ...): as sngnn2d_add_test, for tests with
@@ -30,7 +33,8 @@ function(sngnn2d_component_dds_test name)
   # tests only, every other check stays.
   set(env "")
   if(SNGNN2D_SANITIZE MATCHES "address")
-    set(env ENVIRONMENT "ASAN_OPTIONS=new_delete_type_mismatch=0")
+    # Appended to the caller's options (scripts/sanitize.sh sets leak and abort options).
+    set(env ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::new_delete_type_mismatch=0")
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED sngnn2d_dds LABELS dds ${env})
@@ -48,6 +52,18 @@ if(TARGET scene_player AND TARGET costmap_viewer)
     SNGNN2D_SCENE_PLAYER_EXE="$<TARGET_FILE:scene_player>"
     SNGNN2D_COSTMAP_VIEWER_EXE="$<TARGET_FILE:costmap_viewer>")
   add_dependencies(test_component_node scene_player costmap_viewer)
+endif()
+
+# Faults with real processes: publisher and node killed and restarted, damaged model files, a
+# second node on the same topics (test_faults.cpp).
+sngnn2d_component_dds_test(test_component_faults
+  SOURCES test_faults.cpp
+  LIBS sngnn2d::component)
+add_dependencies(test_component_faults sngnn2d_node)
+if(TARGET scene_player)
+  target_compile_definitions(test_component_faults PRIVATE
+    SNGNN2D_SCENE_PLAYER_EXE="$<TARGET_FILE:scene_player>")
+  add_dependencies(test_component_faults scene_player)
 endif()
 
 # Every example prints --help and refuses bad arguments with a non-zero code.
