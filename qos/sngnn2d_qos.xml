@@ -147,8 +147,9 @@
     <!-- real-time, exclusive ownership: as sngnn2d_realtime, but a reader takes each robot's
          maps from one writer only, the strongest alive one (hot standby: run two nodes with
          different ownership_strength). Writers assert liveliness every 250 ms and are declared
-         lost after 1 s, so a killed node is replaced within about a second. Both ends must use
-         an exclusive profile (a shared-ownership reader does not match an exclusive writer). -->
+         lost after 1 s: a killed node is replaced about 2 s later (measured, docs/robustness.md).
+         Both ends must use an exclusive profile (a shared-ownership reader does not match an
+         exclusive writer). -->
     <data_writer profile_name="sngnn2d_realtime_exclusive">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>

@@ -443,5 +443,80 @@ TEST(Faults, SecondNodeOnTheSameTopicsAlsoAnswers) {
   EXPECT_EQ(b.wait(), 0) << b.output();
 }
 
+// Hot standby with processes: two nodes with the exclusive map profile and different strengths.
+// A reader with the exclusive profile gets the strong node's maps; when the strong node is killed
+// (SIGKILL: no goodbye, only its liveliness lease of 1 s runs out), the weak node's maps arrive,
+// well before the participant lease (10 s) would have told.
+TEST(Faults, HotStandbyTakesOverWhenTheStrongNodeIsKilled) {
+  const int domain = kDomainBase + 3;
+  TempDir dir("faults");
+  const fs::path yaml = dir.path() / "exclusive.yaml";
+  std::ofstream(yaml) << "qos: {participant: " << kLocal
+                      << ", costmap_writer: sngnn2d_realtime_exclusive}\n"
+                      << "scene_expiry_s: 30\nstatus_period_s: 0.2\n";
+  auto withStrength = [&](int strength) {
+    auto args = nodeArgs(yaml, domain);
+    args.push_back("--ownership-strength");
+    args.push_back(std::to_string(strength));
+    return args;
+  };
+  Process weak(withStrength(10));
+  auto strong = std::make_unique<Process>(withStrength(20));
+  ASSERT_TRUE(weak.waitForOutput("ready on domain") && strong->waitForOutput("ready on domain"))
+      << weak.output() << strong->output();
+  auto app = testParticipant(domain);
+  SceneWriter writer(*app, "sngnn2d/scene", "sngnn2d_realtime");
+  ByWriter<comp::KeyedCostMapPubSubType> maps(*app, "sngnn2d/costmap",
+                                              "sngnn2d_realtime_exclusive");
+  ASSERT_TRUE(waitUntil([&] { return writer.matched() == 2 && maps.matched() == 2; }, 30s))
+      << "writer matched " << writer.matched() << ", reader matched " << maps.matched();
+
+  std::uint32_t seq = 0;
+  // Sends one scene and waits for its map: the writer (GUID) that answered, or "" on timeout.
+  auto answer = [&]() -> std::string {
+    auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(0), "standby", ++seq);
+    if (!writer.write(m)) return "";
+    const std::uint32_t want = seq;
+    std::string by;
+    waitUntil(
+        [&] {
+          for (const auto& e : maps.entries()) {
+            if (e.msg.sequence_number() == want) {
+              by = e.writer;
+              return true;
+            }
+          }
+          return false;
+        },
+        300ms);
+    return by;
+  };
+  // Until the strong node has written this robot once, the first maps may be the weak one's.
+  std::string owner;
+  for (int k = 0; k < 20; ++k) owner = answer();
+  std::set<std::string> seen_late;
+  for (int k = 0; k < 10; ++k) seen_late.insert(answer());
+  ASSERT_EQ(seen_late.size(), 1u) << "maps from more than one node under exclusive ownership";
+  ASSERT_FALSE(owner.empty());
+
+  strong->signal(SIGKILL);
+  EXPECT_EQ(strong->wait(), -2);  // killed by the signal
+  const auto killed = std::chrono::steady_clock::now();
+  std::string successor;
+  ASSERT_TRUE(waitUntil(
+      [&] {
+        successor = answer();
+        return !successor.empty() && successor != owner;
+      },
+      8s))
+      << "no map from the standby node within 8 s of the kill";
+  const double takeover_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  EXPECT_LT(takeover_s, 8.0);
+  std::cout << "standby took over " << takeover_s << " s after the kill\n";
+  weak.signal(SIGTERM);
+  EXPECT_EQ(weak.wait(), 0) << weak.output();
+}
+
 }  // namespace
 }  // namespace sngnn2d::test
