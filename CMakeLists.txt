@@ -13,6 +13,7 @@ option(SNGNN2D_BUILD_SIM "Build the navigation simulator and GMM baseline (needs
 option(SNGNN2D_BUILD_TOOLS "Build the sngnn2d command-line tool (needs adapters and training)" ON)
 option(SNGNN2D_BUILD_COMPONENT "Build the Fast DDS component, IDL types and examples" ON)
 set(SNGNN2D_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread (empty: none)")
+option(SNGNN2D_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only; instruments everything)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -29,6 +30,25 @@ target_compile_options(sngnn2d_build_flags INTERFACE -Wall -Wextra -Wpedantic
 if(SNGNN2D_SANITIZE)
   target_compile_options(sngnn2d_build_flags INTERFACE -fsanitize=${SNGNN2D_SANITIZE} -fno-omit-frame-pointer -g)
   target_link_options(sngnn2d_build_flags INTERFACE -fsanitize=${SNGNN2D_SANITIZE})
+  if(SNGNN2D_SANITIZE MATCHES "undefined")
+    # Undefined behaviour aborts the test that hit it (by default UBSan prints and goes on).
+    target_compile_options(sngnn2d_build_flags INTERFACE -fno-sanitize-recover=undefined)
+  endif()
+endif()
+# libFuzzer build (scripts/fuzz.sh): every target, generated IDL code included, gets coverage
+# instrumentation, AddressSanitizer and UBSan (UB aborts); tests/fuzz links -fsanitize=fuzzer.
+if(SNGNN2D_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang" OR SNGNN2D_SANITIZE)
+    message(FATAL_ERROR "SNGNN2D_BUILD_FUZZERS needs clang++ (CXX=clang++, found "
+                        "${CMAKE_CXX_COMPILER_ID}) and brings its own sanitizers (SNGNN2D_SANITIZE "
+                        "= '${SNGNN2D_SANITIZE}' must be empty)")
+  endif()
+  # The ignorelists spare the dense numeric kernels coverage counters and UBSan (not ASan).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/tests/fuzz/coverage_ignorelist.txt
+    -fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/tests/fuzz/ubsan_ignorelist.txt
+    -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

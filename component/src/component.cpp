@@ -203,7 +203,7 @@ struct Component::Impl {
     registerType(participant_, typeSupport<KeyedCostMapPubSubType>());
     registerType(participant_, typeSupport<msg::Status_PubSubType>());
     if (!config_.ros2_namespaces.empty()) {
-      registerType(participant_, typeSupport<msg::Scene_PubSubType>());
+      registerType(participant_, typeSupport<ScenePubSubType>());
       registerType(participant_, typeSupport<msg::CostMap_PubSubType>());
       registerType(participant_, typeSupport<nav::OccupancyGrid_PubSubType>());
     }

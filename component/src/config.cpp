@@ -238,9 +238,12 @@ void validate(const ComponentConfig& c) {
          "limits: max_humans must be in [1, 100000] and the other counts at most 1e5 "
          "(interactions 1e6)");
   }
-  if (!std::isfinite(c.limits.max_abs_coordinate_m) || c.limits.max_abs_coordinate_m <= 0 ||
-      !std::isfinite(c.limits.max_speed_mps) || c.limits.max_speed_mps <= 0) {
-    fail(where, "limits: max_abs_coordinate_m and max_speed_mps must be finite and > 0");
+  if (!(c.limits.max_abs_coordinate_m > 0 && c.limits.max_abs_coordinate_m <= 1000) ||
+      !(c.limits.max_speed_mps > 0 && c.limits.max_speed_mps <= 1000)) {
+    // A room of 1e6 m would make millions of wall nodes; 1000 m bounds one scene's graph.
+    fail(where, "limits: max_abs_coordinate_m = " + std::to_string(c.limits.max_abs_coordinate_m) +
+                    " and max_speed_mps = " + std::to_string(c.limits.max_speed_mps) +
+                    " must be in (0, 1000]");
   }
 }
 

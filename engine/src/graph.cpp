@@ -73,6 +73,8 @@ void finalize(RelationEdges& rel) {
 
 // Calls f(midpoint, inward_normal, a, b) for each wall segment of a room polygon: the polygon
 // is walked counter-clockwise and each edge is split into ceil(L / max_len) equal pieces.
+constexpr double kMaxWallPiecesPerEdge = 128.0;
+
 template <typename F>
 void forEachWallSegment(const std::vector<Point2>& room, double max_len, F&& f) {
   const std::size_t n = room.size();
@@ -85,7 +87,11 @@ void forEachWallSegment(const std::vector<Point2>& room, double max_len, F&& f) 
     const double len = d.norm();
     if (!(len > 1e-9)) continue;
     const Point2 normal(-d.y() / len, d.x() / len);  // left of the direction: inward for CCW
-    const int pieces = std::max(1, static_cast<int>(std::ceil(len / max_len - 1e-9)));
+    // In double, clamped, then converted: an edge of 1e10 m must not overflow the int, and no
+    // edge may cost more than kMaxWallPiecesPerEdge nodes. Within the default limits (coordinates
+    // up to 100 m, edges up to 283 m) the clamp never binds.
+    const double wanted = std::ceil(len / max_len - 1e-9);
+    const int pieces = static_cast<int>(std::clamp(wanted, 1.0, kMaxWallPiecesPerEdge));
     for (int p = 0; p < pieces; ++p) {
       const Point2 pa = a + d * (static_cast<double>(p) / pieces);
       const Point2 pb = a + d * (static_cast<double>(p + 1) / pieces);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -53,16 +54,60 @@ json headerToJson(const ModelHeader& h) {
   return j;
 }
 
-template <typename T>
-T field(const json& j, const char* name) {
+/// Deepest nesting of the JSON header (it needs 3: header, deconvs, deconv).
+constexpr int kMaxHeaderDepth = 8;
+/// Longest rendering of a JSON value quoted in an error message [characters].
+constexpr std::size_t kMaxQuotedChars = 48;
+
+std::string quoted(const json& value) {
+  std::string text = value.dump();
+  if (text.size() > kMaxQuotedChars) text = text.substr(0, kMaxQuotedChars) + "...";
+  return text;
+}
+
+const json& member(const json& j, const char* name) {
   if (!j.contains(name))
     throw ModelFileError(std::string("loadModel: header has no field '") + name + "'");
+  return j.at(name);
+}
+
+template <typename T>
+T field(const json& j, const char* name) {
+  const json& value = member(j, name);
   try {
-    return j.at(name).get<T>();
+    return value.get<T>();
   } catch (const json::exception&) {
-    throw ModelFileError(std::string("loadModel: header field '") + name +
-                         "' = " + j.at(name).dump() + " has the wrong type");
+    throw ModelFileError(std::string("loadModel: header field '") + name + "' = " +
+                         quoted(value) + " has the wrong type");
   }
+}
+
+/// An integer in [lo, hi]: a JSON float (1e300, 2.5) is refused, not cast (undefined for 1e300).
+std::int64_t integerIn(const json& value, const std::string& name, std::int64_t lo,
+                       std::int64_t hi) {
+  if (!value.is_number_integer()) {
+    throw ModelFileError("loadModel: header field '" + name + "' = " + quoted(value) +
+                         " is not an integer");
+  }
+  const auto outOfRange = [&] {
+    return ModelFileError("loadModel: header field '" + name + "' = " + quoted(value) +
+                          " is not in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  };
+  std::int64_t v = 0;
+  if (value.is_number_unsigned()) {
+    const std::uint64_t u = value.get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(hi)) throw outOfRange();
+    v = static_cast<std::int64_t>(u);
+  } else {
+    v = value.get<std::int64_t>();
+  }
+  if (v < lo || v > hi) throw outOfRange();
+  return v;
+}
+
+int intField(const json& j, const char* name) {
+  constexpr std::int64_t kMax = std::numeric_limits<int>::max();
+  return static_cast<int>(integerIn(member(j, name), name, -kMax, kMax));
 }
 
 ModelHeader headerFromJson(const json& j) {
@@ -72,28 +117,46 @@ ModelHeader headerFromJson(const json& j) {
   h.name = field<std::string>(j, "name");
   h.version = field<std::string>(j, "version");
   h.trained = field<bool>(j, "trained");
-  h.seed = field<std::uint64_t>(j, "seed");
-  h.graph_schema = field<int>(j, "graph_schema");
-  h.num_relations = field<int>(j, "num_relations");
-  h.num_bases = field<int>(j, "num_bases");
-  h.gnn_widths = field<std::vector<int>>(j, "gnn_widths");
+  {
+    const json& seed = member(j, "seed");
+    if (!seed.is_number_unsigned()) {
+      throw ModelFileError("loadModel: header field 'seed' = " + quoted(seed) +
+                           " is not a non-negative integer");
+    }
+    h.seed = seed.get<std::uint64_t>();
+  }
+  h.graph_schema = intField(j, "graph_schema");
+  h.num_relations = intField(j, "num_relations");
+  h.num_bases = intField(j, "num_bases");
+  {
+    const json& widths = member(j, "gnn_widths");
+    if (!widths.is_array() || widths.size() > kMaxLayers + 1) {
+      throw ModelFileError("loadModel: header field 'gnn_widths' must be an array of at most " +
+                           std::to_string(kMaxLayers + 1) + " integers");
+    }
+    for (std::size_t k = 0; k < widths.size(); ++k) {
+      h.gnn_widths.push_back(static_cast<int>(
+          integerIn(widths[k], "gnn_widths[" + std::to_string(k) + "]", 0, kMaxWidth)));
+    }
+  }
   try {
     h.hidden_activation = activationFromString(field<std::string>(j, "hidden_activation"));
     h.gnn_output_activation = activationFromString(field<std::string>(j, "gnn_output_activation"));
   } catch (const ConfigError& e) {
     throw ModelFileError(std::string("loadModel: ") + e.what());
   }
-  h.grid_n = field<int>(j, "grid_n");
+  h.grid_n = intField(j, "grid_n");
   h.area_m = field<double>(j, "area_m");
   const json deconvs = field<json>(j, "deconvs");
   if (!deconvs.is_array() || deconvs.size() > 8)
     throw ModelFileError("loadModel: header field 'deconvs' must be an array of at most 8");
   for (const json& d : deconvs) {
     DeconvSpec s;
-    s.out_channels = field<int>(d, "out_channels");
-    s.kernel = field<int>(d, "kernel");
-    s.stride = field<int>(d, "stride");
-    s.padding = field<int>(d, "padding");
+    if (!d.is_object()) throw ModelFileError("loadModel: a 'deconvs' entry is not an object");
+    s.out_channels = intField(d, "out_channels");
+    s.kernel = intField(d, "kernel");
+    s.stride = intField(d, "stride");
+    s.padding = intField(d, "padding");
     try {
       s.activation = activationFromString(field<std::string>(d, "activation"));
     } catch (const ConfigError& e) {
@@ -279,6 +342,10 @@ void Model::check() const {
     }
     if (h.deconvs.back().out_channels != 1)
       fail("the last deconvolution must have 1 output channel");
+    if (h.deconvs.back().activation != Activation::Sigmoid) {
+      fail("the last deconvolution's activation is " + toString(h.deconvs.back().activation) +
+           ", not sigmoid: its map would leave [0, 1] (docs/conventions.md)");
+    }
     if (h.outputSize() != kMapSize) {
       fail("output side = " + std::to_string(h.outputSize()) + ", the map has " +
            std::to_string(kMapSize));
@@ -464,7 +531,17 @@ Model loadModelFromBytes(const std::vector<std::uint8_t>& bytes) {
   }
   Model model;
   try {
-    model.header = headerFromJson(json::parse(header_bytes, header_bytes + header_len));
+    // Depth checked while parsing: a header of 30 000 nested arrays would overflow the stack in
+    // the recursive copies and dumps that follow.
+    const json::parser_callback_t limit_depth = [](int depth, json::parse_event_t, json&) {
+      if (depth > kMaxHeaderDepth) {
+        throw ModelFileError("loadModel: header JSON nests deeper than " +
+                             std::to_string(kMaxHeaderDepth) + " levels");
+      }
+      return true;
+    };
+    model.header =
+        headerFromJson(json::parse(header_bytes, header_bytes + header_len, limit_depth));
   } catch (const json::exception& e) {
     throw ModelFileError(std::string("loadModel: header is not valid JSON: ") + e.what());
   }

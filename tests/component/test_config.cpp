@@ -104,6 +104,9 @@ TEST(Config, ValidationNamesFieldAndRule) {
   c.threads = 0;
   EXPECT_NE(errorOf([&] { validate(c); }).find("threads = 0"), std::string::npos);
   c = {};
+  c.limits.max_abs_coordinate_m = 1e6;  // a room of 1e6 m would be millions of wall nodes
+  EXPECT_NE(errorOf([&] { validate(c); }).find("must be in (0, 1000]"), std::string::npos);
+  c = {};
   c.max_robots = 0;
   EXPECT_NE(errorOf([&] { validate(c); }).find("max_robots = 0 must be in [1, 4096]"),
             std::string::npos);

@@ -205,6 +205,14 @@ TEST(GraphBuilder, LongWallsSplitIntoSegmentsOfAtMostFourMetres) {
   }
 }
 
+// An absurd room (beyond the scene limits, which the graph builder does not assume) costs at most
+// 128 pieces per edge, and an edge of 1e10 m does not overflow the piece count.
+TEST(GraphBuilder, AbsurdlyLongWallsAreBounded) {
+  const GraphBuilder b(GraphGeometry{});
+  const auto segs = b.wallSegments({{-1e10, -1e10}, {1e10, -1e10}, {1e10, 1e10}, {-1e10, 1e10}});
+  EXPECT_EQ(segs.size(), 4u * 128u);
+}
+
 TEST(GraphBuilder, RejectsUnusableGeometry) {
   GraphGeometry geo;
   geo.grid_n = 0;

@@ -3,6 +3,7 @@
 // saveModelToBytes, so these tests also check that the documentation matches the code.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -152,6 +153,49 @@ TEST(ModelFile, MismatchedRelationCountNamesTheField) {
   p.header.replace(at, 18, "\"num_relations\":23");
   const std::string err = loadError(rawFile(p.header, p.tensors));
   EXPECT_NE(err.find("num_relations = 23"), std::string::npos) << err;
+}
+
+// Integers must be JSON integers in range: a float is refused, never cast (1e300 -> int is
+// undefined behaviour; found by tests/fuzz/fuzz_model).
+TEST(ModelFile, IntegerFieldsRefuseFloatsAndOutOfRangeValues) {
+  Parts p = partsOf(smallModel());
+  const auto at = p.header.find("\"num_relations\":24");
+  ASSERT_NE(at, std::string::npos) << p.header;
+  // value in the file, as the error message quotes it, the reason
+  for (const auto& [value, quoted, message] : std::vector<std::array<std::string, 3>>{
+           {"1e300", "1e+300", "is not an integer"},
+           {"24.5", "24.5", "is not an integer"},
+           {"4294967296", "4294967296", "is not in ["}}) {
+    std::string header = p.header;
+    header.replace(at, 18, "\"num_relations\":" + value);
+    const std::string err = loadError(rawFile(header, p.tensors));
+    EXPECT_NE(err.find("'num_relations' = " + quoted), std::string::npos) << err;
+    EXPECT_NE(err.find(message), std::string::npos) << err;
+  }
+}
+
+// A header of thousands of nested arrays is refused while parsing (it overflowed the stack in the
+// recursive copies that followed).
+TEST(ModelFile, DeeplyNestedHeaderIsRefused) {
+  Parts p = partsOf(smallModel());
+  const auto at = p.header.find("\"deconvs\":[");
+  ASSERT_NE(at, std::string::npos) << p.header;
+  p.header.insert(at + 11, std::string(30000, '[') + std::string(30000, ']') + ",");
+  const std::string err = loadError(rawFile(p.header, p.tensors));
+  EXPECT_NE(err.find("nests deeper than 8 levels"), std::string::npos) << err;
+}
+
+// The map must stay in [0, 1] (docs/conventions.md): a 2d model's last activation is a sigmoid.
+TEST(ModelFile, LastActivationOtherThanSigmoidIsRefused) {
+  Model m = initRandomModel(ArchitectureOptions{}, 7);
+  ASSERT_EQ(m.header.kind, "2d");
+  m.header.deconvs.back().activation = Activation::Identity;
+  try {
+    m.check();
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("not sigmoid"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ModelFile, MissingExtraAndMisshapenTensorsAreNamed) {

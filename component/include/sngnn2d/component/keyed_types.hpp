@@ -1,6 +1,13 @@
-// Keyed type supports with a correct key hash: register these, never the generated
-// *_PubSubType of a keyed type directly.
+// Type supports for the types that arrive from the wire or carry a key: register these, never the
+// generated *_PubSubType of those types directly.
 //
+// 1. Exceptions. The generated deserialize() catches only Fast CDR's NotEnoughMemoryException:
+// an encapsulation byte outside 0..3 makes read_encapsulation() throw BadParamException out of
+// it, also on Fast DDS's own receive thread when it deserialises a keyed sample to compute its key
+// (found by tests/fuzz/fuzz_cdr_scene). This deserialize() turns every Fast CDR exception into
+// `false` (the sample is dropped), as Fast DDS expects.
+//
+// 2. Key hash.
 // fastddsgen 2.3's generated getKey() serialises the key into a member buffer that it never
 // clears and copies all 16 bytes of it into the instance handle. A short robot_id therefore
 // carries the tail of a longer one written before: "r1" after "robot_long1" hashes as
@@ -14,6 +21,7 @@
 
 #include <fastcdr/Cdr.h>
 #include <fastcdr/FastBuffer.h>
+#include <fastcdr/exceptions/Exception.h>
 #include <fastrtps/utils/md5.h>
 
 #include <array>
@@ -24,9 +32,17 @@
 namespace sngnn2d::component {
 
 template <typename GeneratedPubSubType>
-class ZeroPaddedKeyType : public GeneratedPubSubType {
+class WireSafeType : public GeneratedPubSubType {
  public:
   using Msg = typename GeneratedPubSubType::type;
+
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return GeneratedPubSubType::deserialize(payload, data);
+    } catch (const eprosima::fastcdr::exception::Exception&) {
+      return false;
+    }
+  }
 
   bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle,
               bool force_md5) override {
@@ -55,8 +71,8 @@ class ZeroPaddedKeyType : public GeneratedPubSubType {
   static constexpr std::size_t kBufferBytes = 64;
 };
 
-using KeyedScenePubSubType = ZeroPaddedKeyType<::sngnn2d_msgs::msg::dds_::KeyedScene_PubSubType>;
-using KeyedCostMapPubSubType =
-    ZeroPaddedKeyType<::sngnn2d_msgs::msg::dds_::KeyedCostMap_PubSubType>;
+using ScenePubSubType = WireSafeType<::sngnn2d_msgs::msg::dds_::Scene_PubSubType>;
+using KeyedScenePubSubType = WireSafeType<::sngnn2d_msgs::msg::dds_::KeyedScene_PubSubType>;
+using KeyedCostMapPubSubType = WireSafeType<::sngnn2d_msgs::msg::dds_::KeyedCostMap_PubSubType>;
 
 }  // namespace sngnn2d::component

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# The test suite under sanitizers (docs/robustness.md). Any report fails the test that produced it:
+# AddressSanitizer and LeakSanitizer abort the process, UBSan is built with
+# -fno-sanitize-recover=undefined, ThreadSanitizer exits with code 66.
+#
+#   scripts/sanitize.sh [asan] [tsan]      (default: both)
+#
+#   asan  AddressSanitizer + LeakSanitizer + UndefinedBehaviorSanitizer, the whole suite, in
+#         ${SNGNN2D_ASAN_BUILD_DIR:-build-asan}
+#   tsan  ThreadSanitizer, the component's tests (queue, workers, listeners, real participants on
+#         loopback, the node as a process), in ${SNGNN2D_TSAN_BUILD_DIR:-build-tsan}
+#
+# Fast DDS 2.9 itself deletes an RTPSReader member through a base of another size, so its tests
+# run with new_delete_type_mismatch=0 (tests/component/CMakeLists.txt); every other check stays on.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+jobs="${SNGNN2D_JOBS:-2}"
+modes=("$@")
+[ ${#modes[@]} -eq 0 ] && modes=(asan tsan)
+
+bash "$root/scripts/install-deps.sh"
+if command -v fastdds >/dev/null 2>&1; then fastdds shm clean >/dev/null 2>&1 || true; fi
+
+# What the sanitizers do on a report; the ctest ENVIRONMENT of DDS tests appends to ASAN_OPTIONS.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4"
+
+configure_and_build() {  # <build dir> <cmake args...>
+  local build="$1"; shift
+  mkdir -p "$build"
+  # Warnings are errors in the normal build (scripts/test.sh); with sanitizers GCC 12 reports
+  # false maybe-uninitialized and array-bounds warnings inside libstdc++ (<regex>, std::string).
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSNGNN2D_WERROR=OFF \
+        -DSNGNN2D_BUILD_BENCHMARKS=OFF "$@" > "$build/configure.log" 2>&1 || {
+    cat "$build/configure.log"; exit 1; }
+  cmake --build "$build" -j"$jobs"
+}
+
+for mode in "${modes[@]}"; do
+  start=$(date +%s)
+  case "$mode" in
+    asan)
+      build="${SNGNN2D_ASAN_BUILD_DIR:-$root/build-asan}"
+      echo "sanitize: AddressSanitizer + UBSan, whole suite, in $build"
+      configure_and_build "$build" -DSNGNN2D_SANITIZE=address,undefined
+      (cd "$build" && ctest --output-on-failure -j"$jobs" --timeout 1200)
+      ;;
+    tsan)
+      build="${SNGNN2D_TSAN_BUILD_DIR:-$root/build-tsan}"
+      echo "sanitize: ThreadSanitizer, component tests, in $build"
+      # Only what the component's tests need: the engine, the adapters and the component.
+      configure_and_build "$build" -DSNGNN2D_SANITIZE=thread -DSNGNN2D_BUILD_TRAINING=OFF \
+        -DSNGNN2D_BUILD_SIM=OFF -DSNGNN2D_BUILD_TOOLS=OFF
+      (cd "$build" && ctest --output-on-failure -j"$jobs" --timeout 1200 \
+         -R '^(component_|LatestQueue|Config|Messages|Loopback|Node|Faults|Cyclone|Examples|soak)')
+      ;;
+    *)
+      echo "sanitize: unknown mode '$mode' (asan or tsan)" >&2
+      exit 2
+      ;;
+  esac
+  echo "sanitize: $mode passed in $(( $(date +%s) - start )) s"
+done
