@@ -1,10 +1,21 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# sngnn2d_add_test(<name> SOURCES <files...> LIBS <targets...>)
-# One executable per unit; every TEST() is registered with ctest individually.
+# Fast DDS 2.9 itself deletes an RTPSReader member through a base of another size
+# (RTPSReader::~RTPSReader): under AddressSanitizer, tests that create DDS entities run with its
+# new-delete-type-mismatch check off, appended to the caller's ASAN_OPTIONS (scripts/sanitize.sh
+# sets leak and abort options); every other check stays on.
+set(SNGNN2D_FASTDDS_TEST_ENV "")
+if(SNGNN2D_SANITIZE MATCHES "address")
+  set(SNGNN2D_FASTDDS_TEST_ENV
+      ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::new_delete_type_mismatch=0")
+endif()
+
+# sngnn2d_add_test(<name> [FASTDDS] SOURCES <files...> LIBS <targets...>)
+# One executable per unit; every TEST() is registered with ctest individually. FASTDDS: the test
+# creates DDS entities (see SNGNN2D_FASTDDS_TEST_ENV).
 function(sngnn2d_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "FASTDDS" "" "SOURCES;LIBS" ${ARGN})
   foreach(src ${ARG_SOURCES})  # a missing test must not pass silently
     if(NOT IS_ABSOLUTE ${src} AND NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
       message(FATAL_ERROR "test ${name}: ${src} does not exist")
@@ -16,7 +27,11 @@ function(sngnn2d_add_test name)
   target_compile_definitions(${name} PRIVATE
     SNGNN2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SNGNN2D_SOCNAV1_DIR="${PROJECT_SOURCE_DIR}/../shared/data/socnav1")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(env "")
+  if(ARG_FASTDDS)
+    set(env ${SNGNN2D_FASTDDS_TEST_ENV})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${env})
 endfunction()
 
 foreach(dir engine ${SNGNN2D_PARTS})

@@ -28,16 +28,8 @@ function(sngnn2d_component_dds_test name)
   target_compile_definitions(${name} PRIVATE
     SNGNN2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SNGNN2D_NODE_EXE="$<TARGET_FILE:sngnn2d_node>")
-  # Fast DDS 2.9 itself deletes an RTPSReader member through a base of another size
-  # (RTPSReader::~RTPSReader): AddressSanitizer's new-delete-type-mismatch check is off for these
-  # tests only, every other check stays.
-  set(env "")
-  if(SNGNN2D_SANITIZE MATCHES "address")
-    # Appended to the caller's options (scripts/sanitize.sh sets leak and abort options).
-    set(env ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::new_delete_type_mismatch=0")
-  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED sngnn2d_dds LABELS dds ${env})
+    PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED sngnn2d_dds LABELS dds ${SNGNN2D_FASTDDS_TEST_ENV})
 endfunction()
 
 sngnn2d_component_dds_test(test_component_loopback

@@ -448,7 +448,7 @@ TEST(Faults, SecondNodeOnTheSameTopicsAlsoAnswers) {
 // (SIGKILL: no goodbye, only its liveliness lease of 1 s runs out), the weak node's maps arrive,
 // well before the participant lease (10 s) would have told.
 TEST(Faults, HotStandbyTakesOverWhenTheStrongNodeIsKilled) {
-  const int domain = kDomainBase + 3;
+  const int domain = kDomainBase + 4;
   TempDir dir("faults");
   const fs::path yaml = dir.path() / "exclusive.yaml";
   std::ofstream(yaml) << "qos: {participant: " << kLocal

@@ -9,7 +9,8 @@ sngnn2d_add_test(test_navigation SOURCES test_navigation.cpp LIBS sngnn2d::sim)
 # The command line as scripts call it: a few episodes, well under a minute (CI smoke test).
 if(TARGET sngnn2d AND TARGET sngnn2d_sim)
   find_package(nlohmann_json 3.9 REQUIRED)
-  sngnn2d_add_test(test_navsim_cli SOURCES test_navsim_cli.cpp LIBS nlohmann_json::nlohmann_json)
+  sngnn2d_add_test(test_navsim_cli FASTDDS SOURCES test_navsim_cli.cpp
+    LIBS nlohmann_json::nlohmann_json)
   if(TARGET test_navsim_cli)
     add_dependencies(test_navsim_cli sngnn2d)
     target_compile_definitions(test_navsim_cli PRIVATE SNGNN2D_TOOL="$<TARGET_FILE:sngnn2d>")

@@ -18,12 +18,16 @@ add_dependencies(soak_node sngnn2d_node)
 # One minute at the default load (5 robots x 30 Hz, 1 % invalid). It needs the shared-memory
 # clean-up fixture of the component's DDS tests (tests/component/CMakeLists.txt: fixture
 # sngnn2d_dds, set up by component_shm_clean; ctest resolves fixture names project-wide).
+# Under a sanitizer RSS says nothing about leaks (AddressSanitizer keeps freed memory in a
+# quarantine of up to 256 MiB, ThreadSanitizer its shadow): LeakSanitizer checks leaks there, the
+# normal build checks the RSS.
+set(soak_rss "")
+if(SNGNN2D_SANITIZE)
+  set(soak_rss --rss-growth-mib 1024 --rss-slope-kib-per-min 1e9)
+endif()
 add_test(NAME soak_short
-  COMMAND soak_node --duration 60 --report ${CMAKE_CURRENT_BINARY_DIR}/soak_short.json)
+  COMMAND soak_node --duration 60 --report ${CMAKE_CURRENT_BINARY_DIR}/soak_short.json ${soak_rss})
 set_tests_properties(soak_short PROPERTIES LABELS soak TIMEOUT 180 FIXTURES_REQUIRED sngnn2d_dds)
-if(SNGNN2D_SANITIZE MATCHES "address")
-  # As for the component's DDS tests: Fast DDS 2.9's own new-delete-type-mismatch, appended to
-  # the caller's options (the node child inherits them).
-  set_tests_properties(soak_short PROPERTIES
-    ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::new_delete_type_mismatch=0")
+if(SNGNN2D_FASTDDS_TEST_ENV)  # tests/CMakeLists.txt; the node child inherits it
+  set_tests_properties(soak_short PROPERTIES ${SNGNN2D_FASTDDS_TEST_ENV})
 endif()

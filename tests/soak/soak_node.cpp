@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--profile", o.profile, "Participant profile (node and soak)")
       ->capture_default_str();
-  app.add_option("--domain", o.domain, "DDS domain id (default: 150 + pid % 80)")
+  app.add_option("--domain", o.domain, "DDS domain id (default: 160 + pid % 70)")
       ->check(CLI::Range(0, 232));
   app.add_option("--robots", o.robots,
                  "Robots, each with its own robot_id (at most the node's max_robots, 64)")
@@ -383,7 +383,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitPass : kExitSetup;
   }
-  if (o.domain < 0) o.domain = 150 + static_cast<int>(::getpid() % 80);
+  if (o.domain < 0) o.domain = 160 + static_cast<int>(::getpid() % 70);  // navsim test: 150
   if (o.warmup_s < 0) o.warmup_s = std::max(10.0, 0.1 * o.duration_s);
   if (o.warmup_s >= o.duration_s / 2) {
     std::cerr << "soak_node: --warmup " << o.warmup_s << " s must be below half of --duration\n";
