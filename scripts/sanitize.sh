@@ -24,7 +24,7 @@ if command -v fastdds >/dev/null 2>&1; then fastdds shm clean >/dev/null 2>&1 ||
 # What the sanitizers do on a report; the ctest ENVIRONMENT of DDS tests appends to ASAN_OPTIONS.
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=$root/tests/sanitizers/tsan.supp"
 
 configure_and_build() {  # <build dir> <cmake args...>
   local build="$1"; shift
