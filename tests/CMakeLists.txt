@@ -11,11 +11,16 @@ if(SNGNN2D_SANITIZE MATCHES "address")
       ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::new_delete_type_mismatch=0")
 endif()
 
-# sngnn2d_add_test(<name> [FASTDDS] SOURCES <files...> LIBS <targets...>)
-# One executable per unit; every TEST() is registered with ctest individually. FASTDDS: the test
-# creates DDS entities (see SNGNN2D_FASTDDS_TEST_ENV).
+# sngnn2d_add_test(<name> [FASTDDS] [TIMEOUT s] SOURCES <files...> LIBS <targets...>
+#                  [PROPERTIES <ctest properties...>])
+# One executable per unit; every TEST() is registered with ctest individually, with TIMEOUT
+# (default 600 s) and the extra PROPERTIES. FASTDDS: the test creates DDS entities (see
+# SNGNN2D_FASTDDS_TEST_ENV).
 function(sngnn2d_add_test name)
-  cmake_parse_arguments(ARG "FASTDDS" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "FASTDDS" "TIMEOUT" "SOURCES;LIBS;PROPERTIES" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
   foreach(src ${ARG_SOURCES})  # a missing test must not pass silently
     if(NOT IS_ABSOLUTE ${src} AND NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
       message(FATAL_ERROR "test ${name}: ${src} does not exist")
@@ -31,7 +36,8 @@ function(sngnn2d_add_test name)
   if(ARG_FASTDDS)
     set(env ${SNGNN2D_FASTDDS_TEST_ENV})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ${env})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} ${ARG_PROPERTIES} ${env})
 endfunction()
 
 foreach(dir engine ${SNGNN2D_PARTS})

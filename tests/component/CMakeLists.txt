@@ -21,15 +21,9 @@ endif()
 # sngnn2d_component_dds_test(<name> SOURCES ... LIBS ...): as sngnn2d_add_test, for tests with
 # real participants: they need the shared-memory clean-up first and must finish in 2 minutes.
 function(sngnn2d_component_dds_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main sngnn2d_build_flags)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(${name} PRIVATE
-    SNGNN2D_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    SNGNN2D_NODE_EXE="$<TARGET_FILE:sngnn2d_node>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED sngnn2d_dds LABELS dds ${SNGNN2D_FASTDDS_TEST_ENV})
+  sngnn2d_add_test(${name} FASTDDS TIMEOUT 120 ${ARGN}
+    PROPERTIES FIXTURES_REQUIRED sngnn2d_dds LABELS dds)
+  target_compile_definitions(${name} PRIVATE SNGNN2D_NODE_EXE="$<TARGET_FILE:sngnn2d_node>")
 endfunction()
 
 sngnn2d_component_dds_test(test_component_loopback
