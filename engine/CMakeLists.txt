@@ -1,6 +1,8 @@
 # sngnn2d::engine: scene model, SocNav1 I/O, graph builder, model file, R-GCN inference.
 # Depends on Eigen only in its interface (nlohmann_json is private, header-only).
 add_library(sngnn2d_engine
+  src/base/byte_io.cpp
+  src/base/file_io.cpp
   src/validate.cpp
   src/socnav1.cpp
   src/graph.cpp

@@ -39,7 +39,7 @@ int runBootstrap(const BootstrapArgs& args) {
   std::vector<SocNav1Record> records;
   try {
     model = loadModel(args.model);
-    if (model.header.kind != "1d") throw std::runtime_error("--model must be a 1d model");
+    if (model.header.kind != ModelKind::Score1D) throw std::runtime_error("--model must be a 1d model");
     if (!model.header.trained) {
       std::cerr
           << "sngnn2d bootstrap: warning: the 1d model is UNTRAINED; the maps will be noise\n";

@@ -30,7 +30,7 @@ struct EvalArgs {
 int runEval(const EvalArgs& a) {
   try {
     const Engine engine(loadModel(a.model));
-    const bool two_d = engine.header().kind == "2d";
+    const bool two_d = engine.header().kind == ModelKind::Map2D;
     nlohmann::json out = {{"model", a.model},
                           {"model_name", engine.header().name},
                           {"model_version", engine.header().version},

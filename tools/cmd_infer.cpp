@@ -62,8 +62,8 @@ int runInfer(const InferArgs& args) {
     std::cerr << "sngnn2d infer: cannot load --model: " << e.what() << "\n";
     return 2;
   }
-  if (engine->header().kind != "2d") {
-    std::cerr << "sngnn2d infer: --model " << args.model << " is a " << engine->header().kind
+  if (engine->header().kind != ModelKind::Map2D) {
+    std::cerr << "sngnn2d infer: --model " << args.model << " is a " << toString(engine->header().kind)
               << " model; infer needs a 2d model\n";
     return 2;
   }

@@ -28,7 +28,7 @@ struct InitArgs {
 int runInit(const InitArgs& args) {
   try {
     ArchitectureOptions arch;
-    arch.kind = args.kind;
+    arch.kind = modelKindFromString(args.kind);
     arch.hidden_widths = args.hidden_widths;
     arch.gnn_out_channels = args.out_channels;
     arch.num_bases = args.bases;
@@ -37,7 +37,7 @@ int runInit(const InitArgs& args) {
     arch.gnn_output_activation = arch.hidden_activation;
     const Model m = initRandomModel(arch, args.seed);
     saveModel(m, args.out);
-    std::cout << "wrote untrained " << m.header.kind << " model " << args.out << " (seed "
+    std::cout << "wrote untrained " << toString(m.header.kind) << " model " << args.out << " (seed "
               << args.seed << ", widths";
     for (int w : m.header.gnn_widths) std::cout << " " << w;
     std::cout << ")\n";

@@ -214,8 +214,8 @@ std::shared_ptr<const Engine> loadEngine(const std::string& path, const char* wh
       if (level >= LogLevel::Warning) std::cerr << who << ": warning: " << message << "\n";
     };
     auto engine = std::make_shared<const Engine>(loadModel(path), options);
-    if (engine->header().kind != "2d") {
-      std::cerr << who << ": --model " << path << " is a " << engine->header().kind
+    if (engine->header().kind != ModelKind::Map2D) {
+      std::cerr << who << ": --model " << path << " is a " << toString(engine->header().kind)
                 << " model; navigation needs a 2d model\n";
       return nullptr;
     }

@@ -105,7 +105,7 @@ int runTrain(const TrainArgs& a, bool two_d) {
       init = loadModel(a.init);
     } else {
       ArchitectureOptions arch;
-      arch.kind = two_d ? "2d" : "1d";
+      arch.kind = two_d ? ModelKind::Map2D : ModelKind::Score1D;
       arch.hidden_widths = a.hidden_widths;
       arch.gnn_out_channels = a.out_channels;
       arch.num_bases = a.bases;
@@ -114,7 +114,7 @@ int runTrain(const TrainArgs& a, bool two_d) {
       arch.gnn_output_activation = arch.hidden_activation;
       init = initRandomModel(arch, a.seed);
     }
-    if (init.header.kind != (two_d ? "2d" : "1d"))
+    if (init.header.kind != (two_d ? ModelKind::Map2D : ModelKind::Score1D))
       throw ConfigError("--init is not a " + std::string(two_d ? "2d" : "1d") + " model");
     init.header.name = two_d ? "sngnn2d" : "sngnn1d";
     init.header.version = std::string(name) + "-seed-" + std::to_string(a.seed);

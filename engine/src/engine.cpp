@@ -140,7 +140,7 @@ Engine& Engine::operator=(Engine&&) noexcept = default;
 
 void Engine::infer(const Scene& scene, MapF& out, InferTiming* timing) const {
   const Impl& im = *impl_;
-  if (im.model.header.kind != "2d") {
+  if (im.model.header.kind != ModelKind::Map2D) {
     throw ConfigError("Engine::infer: model '" + im.model.header.name +
                       "' is a 1d model; use score()");
   }
@@ -166,7 +166,7 @@ MapF Engine::infer(const Scene& scene) const {
 
 float Engine::score(const Scene& scene) const {
   const Impl& im = *impl_;
-  if (im.model.header.kind != "1d") {
+  if (im.model.header.kind != ModelKind::Score1D) {
     throw ConfigError("Engine::score: model '" + im.model.header.name +
                       "' is a 2d model; use infer()");
   }
@@ -181,7 +181,7 @@ float Engine::score(const Scene& scene) const {
 }
 
 void Engine::forward(const Graph& graph, MapF& out) const {
-  if (impl_->model.header.kind != "2d")
+  if (impl_->model.header.kind != ModelKind::Map2D)
     throw ConfigError("Engine::forward: the model is not a 2d model");
   if (graph.grid_n != impl_->model.header.grid_n) {
     throw ConfigError("Engine::forward: graph grid_n = " + std::to_string(graph.grid_n) +
@@ -193,7 +193,7 @@ void Engine::forward(const Graph& graph, MapF& out) const {
 }
 
 float Engine::forwardScore(const Graph& graph) const {
-  if (impl_->model.header.kind != "1d")
+  if (impl_->model.header.kind != ModelKind::Score1D)
     throw ConfigError("Engine::forwardScore: the model is not a 1d model");
   if (graph.grid_n != 0)
     throw ConfigError(

@@ -27,7 +27,7 @@ using nlohmann::json;
 
 json headerToJson(const ModelHeader& h) {
   json j;
-  j["kind"] = h.kind;
+  j["kind"] = toString(h.kind);
   j["name"] = h.name;
   j["version"] = h.version;
   j["trained"] = h.trained;
@@ -113,7 +113,11 @@ int intField(const json& j, const char* name) {
 ModelHeader headerFromJson(const json& j) {
   if (!j.is_object()) throw ModelFileError("loadModel: header is not a JSON object");
   ModelHeader h;
-  h.kind = field<std::string>(j, "kind");
+  try {
+    h.kind = modelKindFromString(field<std::string>(j, "kind"));
+  } catch (const ConfigError& e) {
+    throw ModelFileError(std::string("loadModel: header field ") + e.what());
+  }
   h.name = field<std::string>(j, "name");
   h.version = field<std::string>(j, "version");
   h.trained = field<bool>(j, "trained");
@@ -231,6 +235,16 @@ struct SplitMix64 {
 
 }  // namespace
 
+std::string toString(ModelKind kind) {
+  return kind == ModelKind::Score1D ? "1d" : "2d";
+}
+
+ModelKind modelKindFromString(const std::string& name) {
+  if (name == "2d") return ModelKind::Map2D;
+  if (name == "1d") return ModelKind::Score1D;
+  throw ConfigError("kind = '" + name + "' is not '1d' or '2d'");
+}
+
 std::string toString(Activation a) {
   switch (a) {
     case Activation::Identity:
@@ -290,7 +304,8 @@ std::vector<std::pair<std::string, std::vector<std::uint32_t>>> Model::expectedT
 void Model::check() const {
   const ModelHeader& h = header;
   const auto fail = [](const std::string& m) { throw ConfigError("Model::check: " + m); };
-  if (h.kind != "1d" && h.kind != "2d") fail("kind = '" + h.kind + "' is not '1d' or '2d'");
+  if (h.kind != ModelKind::Score1D && h.kind != ModelKind::Map2D)
+    fail("kind = " + std::to_string(static_cast<int>(h.kind)) + " is not a ModelKind");
   if (h.graph_schema != kGraphSchemaVersion) {
     fail("graph_schema = " + std::to_string(h.graph_schema) + ", this engine builds schema " +
          std::to_string(kGraphSchemaVersion));
@@ -319,7 +334,7 @@ void Model::check() const {
       !(std::isfinite(h.count_scale) && h.count_scale > 0)) {
     fail("position_scale_m and count_scale must be finite and positive");
   }
-  if (h.kind == "1d") {
+  if (h.kind == ModelKind::Score1D) {
     if (h.gnn_widths.back() != 1)
       fail("a 1d model's last width must be 1, not " + std::to_string(h.gnn_widths.back()));
     if (!h.deconvs.empty()) fail("a 1d model has no deconvolutions");
@@ -384,7 +399,7 @@ Model initRandomModel(const ArchitectureOptions& arch, std::uint64_t seed) {
   Model m;
   ModelHeader& h = m.header;
   h.kind = arch.kind;
-  h.name = arch.kind == "1d" ? "sngnn1d" : "sngnn2d";
+  h.name = arch.kind == ModelKind::Score1D ? "sngnn1d" : "sngnn2d";
   h.version = "untrained-seed-" + std::to_string(seed);
   h.trained = false;
   h.seed = seed;
@@ -393,7 +408,7 @@ Model initRandomModel(const ArchitectureOptions& arch, std::uint64_t seed) {
   h.gnn_widths.push_back(kNumFeatures);
   for (int w : arch.hidden_widths) h.gnn_widths.push_back(w);
   h.hidden_activation = arch.hidden_activation;
-  if (arch.kind == "1d") {
+  if (arch.kind == ModelKind::Score1D) {
     h.gnn_widths.push_back(1);
     h.gnn_output_activation = Activation::Sigmoid;
     h.grid_n = 0;
@@ -447,21 +462,6 @@ Model initRandomModel(const ArchitectureOptions& arch, std::uint64_t seed) {
   }
   m.check();
   return m;
-}
-
-std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t crc) {
-  static const auto table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xedb88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  crc = ~crc;
-  for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xffu] ^ (crc >> 8);
-  return ~crc;
 }
 
 std::vector<std::uint8_t> saveModelToBytes(const Model& model) {
@@ -605,7 +605,7 @@ Model loadModelFromBytes(const std::vector<std::uint8_t>& bytes) {
 
 GraphGeometry graphGeometryOf(const ModelHeader& h) {
   GraphGeometry g;
-  g.with_grid = h.kind == "2d";
+  g.with_grid = h.kind == ModelKind::Map2D;
   if (g.with_grid) {
     g.grid_n = h.grid_n;
     g.area_m = h.area_m;

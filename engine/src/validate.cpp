@@ -221,18 +221,4 @@ std::optional<std::string> checkScene(const Scene& scene, const SceneLimits& lim
   }
 }
 
-double signedArea(const std::vector<Point2>& polygon) {
-  if (polygon.size() < 3) return 0.0;
-  // Shoelace as a fan of triangles around the first vertex: the same sum, with coordinates
-  // relative to the polygon (less cancellation far from the origin).
-  const Point2& origin = polygon.front();
-  double twice_area = 0.0;
-  for (std::size_t i = 1; i + 1 < polygon.size(); ++i) {
-    const Point2 a = polygon[i] - origin;
-    const Point2 b = polygon[i + 1] - origin;
-    twice_area += a.x() * b.y() - a.y() * b.x();
-  }
-  return 0.5 * twice_area;
-}
-
 }  // namespace sngnn2d

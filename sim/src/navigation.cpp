@@ -40,8 +40,8 @@ class Sngnn2dMethod final : public SocialCostSource {
  public:
   explicit Sngnn2dMethod(std::shared_ptr<const Engine> engine) : engine_(std::move(engine)) {
     if (!engine_) throw ConfigError("makeSngnn2dMethod: engine is null");
-    if (engine_->header().kind != "2d") {
-      throw ConfigError("makeSngnn2dMethod: the model is a " + engine_->header().kind +
+    if (engine_->header().kind != ModelKind::Map2D) {
+      throw ConfigError("makeSngnn2dMethod: the model is a " + toString(engine_->header().kind) +
                         " model; navigation needs a 2d model");
     }
   }

@@ -108,7 +108,7 @@ TEST(Engine, SteadyStateInferenceDoesNotAllocate) {
 
 TEST(Engine, OneDimensionalModelScoresAtTheRoomNode) {
   ArchitectureOptions arch;
-  arch.kind = "1d";
+  arch.kind = ModelKind::Score1D;
   const Engine e(initRandomModel(arch, 7));
   const float s = e.score(exampleScene());
   EXPECT_GT(s, 0.0f);

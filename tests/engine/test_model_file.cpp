@@ -188,7 +188,7 @@ TEST(ModelFile, DeeplyNestedHeaderIsRefused) {
 // The map must stay in [0, 1] (docs/conventions.md): a 2d model's last activation is a sigmoid.
 TEST(ModelFile, LastActivationOtherThanSigmoidIsRefused) {
   Model m = initRandomModel(ArchitectureOptions{}, 7);
-  ASSERT_EQ(m.header.kind, "2d");
+  ASSERT_EQ(m.header.kind, ModelKind::Map2D);
   m.header.deconvs.back().activation = Activation::Identity;
   try {
     m.check();

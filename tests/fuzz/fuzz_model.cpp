@@ -92,9 +92,9 @@ void checkLoaded(Model model) {
   SNGNN2D_FUZZ_CHECK(sameTensors(*again, model), "the tensors changed through save and load");
   SNGNN2D_FUZZ_CHECK(saveModelToBytes(*again) == saved, "saving is not deterministic");
 
-  note("loaded: " + model.header.kind + " model '" + model.header.name + "', " +
+  note("loaded: " + toString(model.header.kind) + " model '" + model.header.name + "', " +
        std::to_string(model.tensors.size()) + " tensors");
-  const bool is2d = model.header.kind == "2d";
+  const bool is2d = model.header.kind == ModelKind::Map2D;
   try {
     const Engine engine(std::move(model));
     if (engine.multiplyAdds(smallScene()) > kMaxMacs) return;
@@ -205,7 +205,7 @@ int makeSeeds(const std::filesystem::path& dir) {
   put("valid_2d_small", saveModelToBytes(initRandomModel(small2d, 2)));
 
   ArchitectureOptions tiny1d;
-  tiny1d.kind = "1d";
+  tiny1d.kind = ModelKind::Score1D;
   tiny1d.hidden_widths = {2};
   tiny1d.num_bases = 1;
   tiny1d.hidden_activation = Activation::Relu;

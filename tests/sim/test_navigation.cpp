@@ -124,7 +124,7 @@ TEST(Navigation, RejectsBadOptions) {
   o.sim.dt_s = 0.1;
   EXPECT_THROW(sim::runEpisode(emptyRoom(), *sim::makePlainMethod(), o), sngnn2d::ConfigError);
   sngnn2d::ArchitectureOptions one_d;
-  one_d.kind = "1d";
+  one_d.kind = ModelKind::Score1D;
   auto engine = std::make_shared<const sngnn2d::Engine>(sngnn2d::initRandomModel(one_d, 1));
   EXPECT_THROW(sim::makeSngnn2dMethod(engine), sngnn2d::ConfigError);
 }

@@ -13,7 +13,7 @@ namespace {
 
 Model model1d() {
   ArchitectureOptions arch;
-  arch.kind = "1d";
+  arch.kind = ModelKind::Score1D;
   arch.hidden_widths = {12, 12, 12};
   return initRandomModel(arch, 5);
 }

@@ -505,7 +505,7 @@ TEST(NetworkForward, MatchesEngine2d) {
 
 TEST(NetworkForward, MatchesEngine1d) {
   ArchitectureOptions arch;
-  arch.kind = "1d";
+  arch.kind = ModelKind::Score1D;
   const Model m = withRandomBiases(initRandomModel(arch, 34), 35);
   const Engine engine(m);
   std::mt19937 rng(36);

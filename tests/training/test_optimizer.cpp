@@ -210,7 +210,7 @@ std::vector<float> smoothTarget(int seed) {
 
 TEST(Trainer, OverfitsATinyOneDimensionalSet) {
   ArchitectureOptions arch;
-  arch.kind = "1d";  // widths 21, 24 x 7, 1
+  arch.kind = ModelKind::Score1D;  // widths 21, 24 x 7, 1
   const OneDimSet set = handMadeOneDimSet(20);
   TrainerOptions opt;
   opt.schedule.base_lr = 3e-3;
@@ -232,7 +232,7 @@ TEST(Trainer, OverfitsATinyOneDimensionalSet) {
 
 TEST(Trainer, BatchGradientIsTheMeanOfSampleGradients) {
   ArchitectureOptions arch;
-  arch.kind = "1d";
+  arch.kind = ModelKind::Score1D;
   const OneDimSet set = handMadeOneDimSet(5);
   Trainer trainer(initRandomModel(arch, 3), TrainerOptions{});
   std::vector<float> batch_grad, g;
@@ -296,7 +296,7 @@ TEST(Trainer, OneAndTwoThreadsGiveBitwiseIdenticalResults2d) {
 
 TEST(Trainer, OneAndTwoThreadsGiveBitwiseIdenticalResults1d) {
   ArchitectureOptions arch;
-  arch.kind = "1d";
+  arch.kind = ModelKind::Score1D;
   const OneDimSet set = handMadeOneDimSet(20);
   TrainerOptions opt;
   opt.adam.weight_decay = 1e-3;
@@ -328,7 +328,7 @@ TEST(Trainer, OneAndTwoThreadsGiveBitwiseIdenticalResults1d) {
 
 TEST(Trainer, ClipsAndReportsTheGradientNorm) {
   ArchitectureOptions arch;
-  arch.kind = "1d";
+  arch.kind = ModelKind::Score1D;
   const OneDimSet set = handMadeOneDimSet(4);
   TrainerOptions opt;
   opt.max_grad_norm = 1e-6;
@@ -369,7 +369,7 @@ std::filesystem::path tempPath(const std::string& name) {
 
 TEST(Checkpoint, RoundTripResumesToTheIdenticalNextStep) {
   ArchitectureOptions arch;
-  arch.kind = "1d";
+  arch.kind = ModelKind::Score1D;
   const OneDimSet set = handMadeOneDimSet(12);
   TrainerOptions opt;
   opt.schedule.kind = LrSchedule::Kind::Cosine;
@@ -405,7 +405,7 @@ TEST(Checkpoint, RoundTripResumesToTheIdenticalNextStep) {
 
 TEST(Checkpoint, RejectsCorruptTruncatedAndForeignFiles) {
   ArchitectureOptions arch;
-  arch.kind = "1d";
+  arch.kind = ModelKind::Score1D;
   Trainer trainer(initRandomModel(arch, 1), TrainerOptions{});
   const std::vector<std::uint8_t> good = saveCheckpointToBytes(trainer.state({{"k", "v"}}));
   EXPECT_NO_THROW(loadCheckpointFromBytes(good));
@@ -466,7 +466,7 @@ TEST(Throughput, ReportsForwardBackwardSamplesPerSecond) {
   const Network<float> net2(m2);
   measure("2d default", net2, Sample{&g2, target.data(), 0.0f}, 150);
   ArchitectureOptions arch1;
-  arch1.kind = "1d";
+  arch1.kind = ModelKind::Score1D;
   GraphGeometry geo1;
   geo1.with_grid = false;
   const Graph g1 = GraphBuilder(geo1).build(scene);

@@ -45,7 +45,7 @@ TEST(TrainingPipeline, TinyEndToEndRunLowersDevLossAndShipsLoadableModels) {
   const Dataset train1 = rated(dir / "train.jsonl", 1000);
   const Dataset dev1 = rated(dir / "dev.jsonl", 150);
   ArchitectureOptions a1;
-  a1.kind = "1d";
+  a1.kind = ModelKind::Score1D;
   a1.hidden_widths = {16, 16, 16};
   TrainerOptions o1;
   o1.threads = 2;

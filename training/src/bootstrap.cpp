@@ -33,9 +33,9 @@ MapSampler::MapSampler(const Model& model_1d, int batch, SceneLimits limits)
       limits_(limits),
       builder_(graphGeometryOf(model_1d.header)),
       position_scale_m_(model_1d.header.position_scale_m) {
-  if (model_1d.header.kind != "1d") {
+  if (model_1d.header.kind != ModelKind::Score1D) {
     throw ConfigError("MapSampler: model '" + model_1d.header.name + "' is a " +
-                      model_1d.header.kind + " model; sampling needs a 1d model");
+                      toString(model_1d.header.kind) + " model; sampling needs a 1d model");
   }
   if (batch_ < 1)
     throw ConfigError("MapSampler: batch = " + std::to_string(batch) + " must be >= 1");

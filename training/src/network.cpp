@@ -187,7 +187,7 @@ void Network<T>::checkSample(const Sample& sample, const char* where) const {
   const auto fail = [&](const std::string& m) { throw ConfigError(std::string(where) + ": " + m); };
   if (!sample.graph) fail("the sample has no graph");
   const Graph& g = *sample.graph;
-  const bool is2d = header_.kind == "2d";
+  const bool is2d = header_.kind == ModelKind::Map2D;
   if (is2d && g.grid_n != header_.grid_n) {
     fail("graph grid_n = " + std::to_string(g.grid_n) + ", the model's is " +
          std::to_string(header_.grid_n));
@@ -229,7 +229,7 @@ void Network<T>::forward(const Graph& g, Workspace<T>& ws) const {
     h_data = out.data();
     h_cols = w.out;
   }
-  if (header_.kind != "2d") {
+  if (header_.kind != ModelKind::Map2D) {
     ws.score_ = h_data[static_cast<std::size_t>(g.room_node) * h_cols];
     ws.map_pixels_ = 0;
     ws.map_channels_ = 0;
@@ -259,11 +259,11 @@ void Network<T>::forward(const Graph& g, Workspace<T>& ws) const {
 template <typename T>
 T Network<T>::loss(const Sample& sample, Workspace<T>& ws) const {
   checkSample(sample, "Network::loss");
-  if (header_.kind == "2d" && !sample.target_map) {
+  if (header_.kind == ModelKind::Map2D && !sample.target_map) {
     throw ConfigError("Network::loss: a 2d sample needs target_map");
   }
   forward(*sample.graph, ws);
-  if (header_.kind == "2d") {
+  if (header_.kind == ModelKind::Map2D) {
     const ConstMatrixMap<T> y = ws.map();
     return mseLoss<T>(y.data(), sample.target_map, static_cast<std::size_t>(y.size()), nullptr);
   }
@@ -274,12 +274,12 @@ T Network<T>::loss(const Sample& sample, Workspace<T>& ws) const {
 template <typename T>
 T Network<T>::lossAndGradient(const Sample& sample, Workspace<T>& ws, T* expanded) const {
   checkSample(sample, "Network::lossAndGradient");
-  if (header_.kind == "2d" && !sample.target_map) {
+  if (header_.kind == ModelKind::Map2D && !sample.target_map) {
     throw ConfigError("Network::lossAndGradient: a 2d sample needs target_map");
   }
   forward(*sample.graph, ws);
   T value = 0;
-  if (header_.kind == "2d") {
+  if (header_.kind == ModelKind::Map2D) {
     const ConstMatrixMap<T> y = ws.map();
     const std::size_t n = static_cast<std::size_t>(y.size());
     if (ws.image_grad_a_.size() < max_image_values_) ws.image_grad_a_.resize(max_image_values_);
@@ -307,7 +307,7 @@ void Network<T>::backward(const Graph& g, Workspace<T>& ws, T* expanded) const {
   MatrixMap<T> d_last(d_y, nodes, last_width);
   d_last.setZero();
 
-  if (header_.kind == "2d") {
+  if (header_.kind == ModelKind::Map2D) {
     // image_grad_a_ holds dL/d map (set by lossAndGradient). sizes[d] is deconv d's input side.
     std::vector<int> sizes(deconv_.size() + 1, header_.grid_n);
     for (std::size_t d = 0; d < deconv_.size(); ++d) sizes[d + 1] = deconv_[d].outputSize(sizes[d]);

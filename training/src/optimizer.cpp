@@ -449,7 +449,7 @@ Trainer::Trainer(const Model& initial, TrainerOptions options)
 Trainer::~Trainer() = default;
 
 void Trainer::run(std::span<const Sample> batch, bool with_gradient) {
-  const bool is2d = network_.header().kind == "2d";
+  const bool is2d = network_.header().kind == ModelKind::Map2D;
   for (std::size_t i = 0; i < batch.size(); ++i) {
     const std::string where = "Trainer: sample " + std::to_string(i);
     network_.checkSample(batch[i], where.c_str());

@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "sngnn2d/base/byte_io.hpp"  // crc32
 #include "sngnn2d/graph.hpp"
 
 namespace sngnn2d {
@@ -45,6 +46,16 @@ inline constexpr std::uint32_t kMaxModelTensors = 256;
 inline constexpr std::uint32_t kMaxTensorElements = 16u * 1024u * 1024u;
 /// Version of the graph layout (node features, relation list) a model was trained on.
 inline constexpr int kGraphSchemaVersion = 1;
+
+/// What a model computes. Written in the file's header as "2d" / "1d".
+enum class ModelKind : std::uint8_t {
+  Map2D,    ///< "2d": a map from the grid (SNGNN-2D)
+  Score1D,  ///< "1d": one score at the room node (SNGNN-1D)
+};
+/// "2d" or "1d".
+std::string toString(ModelKind kind);
+/// @throws ConfigError for anything but "2d" and "1d".
+ModelKind modelKindFromString(const std::string& name);
 
 /// Activation functions a model may name.
 enum class Activation { Identity, Elu, LeakyRelu, Relu, Sigmoid, Tanh };
@@ -64,7 +75,7 @@ struct DeconvSpec {
 
 /// What a model file says about itself. Everything the engine needs to run it.
 struct ModelHeader {
-  std::string kind = "2d";       ///< "2d": map from the grid; "1d": one score at the room node
+  ModelKind kind = ModelKind::Map2D;  ///< a map from the grid, or one score at the room node
   std::string name = "sngnn2d";  ///< human-readable identity
   std::string version = "0";     ///< model version string (e.g. a date or training run id)
   bool trained = false;          ///< false for init-model output: never pretend it is trained
@@ -111,7 +122,7 @@ struct Model {
 /// Architecture of a fresh model; defaults are the paper's 2D network (8 layers to C channels,
 /// then 5/2/1 and 3/2/1 transposed convolutions: 18 -> 37 -> 73).
 struct ArchitectureOptions {
-  std::string kind = "2d";
+  ModelKind kind = ModelKind::Map2D;
   std::vector<int> hidden_widths = {24, 24, 24, 24, 24, 24, 24};  ///< 7 hidden layers ...
   int gnn_out_channels = 8;                                       ///< ... then the 8th to C
   int num_bases = 8;
@@ -137,8 +148,5 @@ Model loadModelFromBytes(const std::vector<std::uint8_t>& bytes);
 /// @throws ModelFileError on I/O failure; ConfigError when the model does not check().
 void saveModel(const Model& model, const std::filesystem::path& path);
 std::vector<std::uint8_t> saveModelToBytes(const Model& model);
-
-/// CRC-32 (IEEE 802.3, reflected, as zlib's crc32).
-std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t crc = 0);
 
 }  // namespace sngnn2d

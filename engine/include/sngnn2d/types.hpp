@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <optional>
 
+#include "sngnn2d/base/geometry.hpp"
+
 namespace sngnn2d {
 
 /// Cells along each side of the output map.
@@ -30,8 +32,7 @@ inline constexpr double kCellSpacingM = kMapWidthM / (kMapSize - 1);
 /// Row and column of the robot's own cell.
 inline constexpr int kCentreCell = kMapSize / 2;
 
-/// A 2D point or vector in the robot frame [m]. Fixed size: a small invariant.
-using Point2 = Eigen::Vector2d;
+// Point2 (a 2D point or vector [m]) and Pose2D come from sngnn2d/base/geometry.hpp.
 
 /// A map of floats, row-major, kMapSize x kMapSize in the engine's cell order (see above).
 /// Values from the model are acceptability in [0, 1] (1 = fine for the robot to stand there).

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "sngnn2d/base/geometry.hpp"  // signedArea
 #include "sngnn2d/scene.hpp"
 
 namespace sngnn2d {
@@ -37,8 +38,5 @@ void validateScene(const Scene& scene, const SceneLimits& limits = {});
 
 /// Same checks without throwing: the error message, or std::nullopt when the scene is valid.
 std::optional<std::string> checkScene(const Scene& scene, const SceneLimits& limits = {});
-
-/// Signed area of a closed polygon [m^2] (positive when counter-clockwise in the robot frame).
-double signedArea(const std::vector<Point2>& polygon);
 
 }  // namespace sngnn2d
