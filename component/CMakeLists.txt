@@ -25,6 +25,9 @@ add_library(sngnn2d_component
   src/stats.cpp
   src/messages.cpp
   src/component.cpp
+  src/component_worker.cpp
+  src/component_status.cpp
+  src/costmap_client.cpp
 )
 add_library(sngnn2d::component ALIAS sngnn2d_component)
 target_include_directories(sngnn2d_component PUBLIC

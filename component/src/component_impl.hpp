@@ -1,0 +1,230 @@
+// Private to the component library: Component::Impl, shared by the files that implement it.
+//
+//   component.cpp         construction, entities (native and ROS 2 namespace topics), stop()
+//   component_worker.cpp  listener side (scenes in, rejections) and the worker loop (maps out)
+//   component_status.cpp  the counters and the Status topic
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <fastdds/dds/core/status/IncompatibleQosStatus.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include "sngnn2d/component/component.hpp"
+#include "sngnn2d/component/dds_ptr.hpp"
+#include "sngnn2d/component/latest_queue.hpp"
+#include "sngnn2d/component/messages.hpp"
+
+namespace sngnn2d::component {
+namespace detail {
+
+using SteadyClock = std::chrono::steady_clock;
+
+inline double microsecondsSince(SteadyClock::time_point t) {
+  return std::chrono::duration<double, std::micro>(SteadyClock::now() - t).count();
+}
+
+/// A scene waiting for a worker: converted, validated, with its arrival time.
+struct Job {
+  SceneInput input;
+  SteadyClock::time_point received;
+};
+
+}  // namespace detail
+
+struct Component::Impl {
+  using SteadyClock = detail::SteadyClock;
+  using Job = detail::Job;
+
+  // What a ROS 2 namespace has: its keyless topics, reader and writers.
+  struct Ros2Robot {
+    std::string ns;
+    TopicPtr scene_topic;
+    TopicPtr grid_topic;
+    TopicPtr raw_topic;
+    ReaderPtr reader;
+    WriterPtr grid_writer;
+    WriterPtr raw_writer;
+  };
+
+  // Listener of a scene reader: takes every sample, converts, validates and queues it. Never
+  // runs the engine, never lets an exception out.
+  template <typename SceneMsg>
+  class SceneListener : public dds::DataReaderListener {
+   public:
+    SceneListener(Impl& impl, std::string ns) : impl_(impl), ns_(std::move(ns)) {}
+
+    void on_data_available(dds::DataReader* reader) override {
+      try {
+        SceneMsg sample;
+        dds::SampleInfo info;
+        while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+          if (info.valid_data) impl_.onScene(sample, ns_);
+        }
+      } catch (const std::exception& e) {
+        impl_.logger_->error("scene listener: " + std::string(e.what()) + " (sample dropped)");
+      } catch (...) {
+        impl_.logger_->error("scene listener: unknown exception (sample dropped)");
+      }
+    }
+
+    void on_subscription_matched(dds::DataReader* reader,
+                                 const dds::SubscriptionMatchedStatus& status) override {
+      try {
+        impl_.matched_scene_writers_ += status.current_count_change;
+        impl_.logger_->info("scene reader on '" + reader->get_topicdescription()->get_name() +
+                            "': " + std::to_string(status.current_count) + " writer(s) matched");
+      } catch (...) {
+      }
+    }
+
+    void on_requested_incompatible_qos(dds::DataReader* reader,
+                                       const dds::RequestedIncompatibleQosStatus& s) override {
+      try {
+        impl_.onIncompatible("scene reader", reader->get_topicdescription()->get_name(),
+                             s.last_policy_id);
+      } catch (...) {
+      }
+    }
+
+   private:
+    Impl& impl_;
+    std::string ns_;
+  };
+
+  class WriterListener : public dds::DataWriterListener {
+   public:
+    WriterListener(Impl& impl, bool map_writer) : impl_(impl), map_writer_(map_writer) {}
+
+    void on_publication_matched(dds::DataWriter* writer,
+                                const dds::PublicationMatchedStatus& status) override {
+      try {
+        if (map_writer_) impl_.matched_map_readers_ += status.current_count_change;
+        impl_.logger_->info("writer on '" + writer->get_topic()->get_name() +
+                            "': " + std::to_string(status.current_count) + " reader(s) matched");
+      } catch (...) {
+      }
+    }
+
+    void on_offered_incompatible_qos(dds::DataWriter* writer,
+                                     const dds::OfferedIncompatibleQosStatus& s) override {
+      try {
+        impl_.onIncompatible("writer", writer->get_topic()->get_name(), s.last_policy_id);
+      } catch (...) {
+      }
+    }
+
+   private:
+    Impl& impl_;
+    bool map_writer_;
+  };
+
+  // --- construction and entities (component.cpp) ----------------------------------------------
+
+  Impl(dds::DomainParticipant& participant, ComponentConfig config,
+       std::shared_ptr<const Engine> engine, std::shared_ptr<Logger> logger);
+  ~Impl() { stop(); }
+
+  // The profile names of the roles this configuration uses (the others are not checked).
+  static QosProfileNames usedProfiles(const ComponentConfig& c) {
+    QosProfileNames q = c.qos;
+    const bool ros2 = !c.ros2_namespaces.empty();
+    if (!c.native_input) q.scene_reader.clear();
+    if (!c.outputs.native_costmap) q.costmap_writer.clear();
+    if (!c.outputs.status) q.status_writer.clear();
+    if (!ros2) q.ros2_scene_reader.clear();
+    if (!ros2 || !(c.outputs.ros2_occupancy_grid || c.outputs.ros2_costmap_raw)) {
+      q.ros2_costmap_writer.clear();
+    }
+    return q;
+  }
+
+  // Keyed entities hold one instance per robot id, sized for max_robot_ids (Fast DDS's default is
+  // 10; keyed_qos.hpp). The scene reader gets twice as many (factor 2), so that a robot id beyond
+  // the writer's limit still reaches the component and is counted (write_failed) rather than
+  // vanishing in Fast DDS.
+  template <typename Qos>
+  Qos sizedForRobotIds(Qos qos, int factor = 1) const;
+  dds::DataWriterQos writerQos(const std::string& profile);
+  dds::DataReaderQos readerQos(const std::string& profile);
+  void createEntities();
+  void stop();
+
+  // --- listener side (component_worker.cpp) ---------------------------------------------------
+
+  template <typename SceneMsg>
+  void onScene(const SceneMsg& sample, const std::string& ns);
+  void reject(const std::string& robot, const std::string& error);
+  void onIncompatible(const std::string& who, const std::string& topic, dds::QosPolicyId_t id);
+
+  // --- worker side (component_worker.cpp) -----------------------------------------------------
+
+  void workerLoop();
+  void process(Job& job, MapF& acceptability, MapF& cost, msg::KeyedCostMap_& keyed,
+               msg::CostMap_& raw, nav::OccupancyGrid_& grid);
+
+  // --- status (component_status.cpp) ----------------------------------------------------------
+
+  void requestStatus();
+  void statusLoop();
+  void publishStatus();
+  StatusSnapshot snapshot() const;
+
+  dds::DomainParticipant& participant_;
+  ComponentConfig config_;
+  std::shared_ptr<const Engine> engine_;
+  std::shared_ptr<Logger> logger_;
+
+  // Listeners are declared before the entities that call them, so they are destroyed after.
+  SceneListener<msg::KeyedScene_> native_listener_;
+  WriterListener map_writer_listener_;
+  WriterListener status_writer_listener_;
+  std::vector<std::unique_ptr<SceneListener<msg::Scene_>>> ros2_listeners_;
+
+  PublisherPtr publisher_;
+  SubscriberPtr subscriber_;
+  TopicPtr scene_topic_;
+  TopicPtr costmap_topic_;
+  TopicPtr status_topic_;
+  WriterPtr costmap_writer_;
+  WriterPtr status_writer_;
+  ReaderPtr scene_reader_;
+  std::vector<std::unique_ptr<Ros2Robot>> ros2_;
+  std::unordered_map<std::string, Ros2Robot*> ros2_by_id_;
+
+  LatestQueue<Job> queue_{static_cast<std::size_t>(config_.max_robots)};
+  std::vector<std::thread> workers_;
+  std::thread status_thread_;
+  std::once_flag stopped_;
+
+  std::mutex status_mutex_;
+  std::condition_variable status_cv_;
+  bool status_requested_ = false;
+  bool stopping_ = false;
+
+  std::atomic<std::uint64_t> received_{0};
+  std::atomic<std::uint64_t> published_{0};
+  std::atomic<std::uint64_t> dropped_stale_{0};
+  std::atomic<std::uint64_t> dropped_expired_{0};
+  std::atomic<std::uint64_t> rejected_invalid_{0};
+  std::atomic<std::uint64_t> write_failed_{0};
+  std::atomic<std::uint32_t> incompatible_qos_{0};
+  std::atomic<int> matched_scene_writers_{0};
+  std::atomic<int> matched_map_readers_{0};
+  mutable std::mutex error_mutex_;
+  std::string last_error_;
+  std::string last_error_robot_;
+  LatencyWindow latency_;
+  LatencyWindow inference_;
+};
+
+}  // namespace sngnn2d::component

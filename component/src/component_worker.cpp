@@ -1,0 +1,136 @@
+// Component: the listener side (scenes taken, converted, validated and queued; rejections) and
+// the worker loop (engine, maps out on the native topic and the robot's ROS 2 topics).
+#include <stdexcept>
+
+#include "component_impl.hpp"
+#include "sngnn2d/errors.hpp"
+#include "sngnn2d/validate.hpp"
+
+namespace sngnn2d::component {
+
+using detail::microsecondsSince;
+
+template <typename SceneMsg>
+void Component::Impl::onScene(const SceneMsg& sample, const std::string& ns) {
+  const auto received = SteadyClock::now();
+  ++received_;
+  std::string robot = ns.empty() ? sample.robot_id().to_string() : ns;
+  try {
+    if (robot.empty()) throw InvalidSceneError("onScene: robot_id is empty");
+    Job job{sceneFromMsg(sample, config_.limits), received};
+    job.input.robot_id = robot;
+    if (auto error = checkScene(job.input.scene, config_.limits)) {
+      throw InvalidSceneError(*error);
+    }
+    switch (queue_.push(robot, std::move(job))) {
+      case PushResult::kReplaced:
+        ++dropped_stale_;
+        break;
+      case PushResult::kFull:
+        throw InvalidSceneError("onScene: robot_id '" + robot + "' is a new robot and all " +
+                                "max_robots = " + std::to_string(config_.max_robots) +
+                                " robot slots have scenes waiting or in work");
+      case PushResult::kQueued:
+      case PushResult::kClosed:
+        break;
+    }
+  } catch (const std::invalid_argument& e) {
+    reject(robot, e.what());
+  }
+}
+
+void Component::Impl::reject(const std::string& robot, const std::string& error) {
+  ++rejected_invalid_;
+  {
+    std::lock_guard lock(error_mutex_);
+    last_error_ = error;
+    last_error_robot_ = robot;
+  }
+  logger_->warning("scene of robot '" + robot + "' rejected: " + error);
+  requestStatus();
+}
+
+void Component::Impl::onIncompatible(const std::string& who, const std::string& topic,
+                                     dds::QosPolicyId_t id) {
+  ++incompatible_qos_;
+  logger_->error(who + " on '" + topic + "': a remote endpoint has an incompatible " +
+                 qosPolicyName(id) + " QoS and is not matched (docs/qos.md)");
+  requestStatus();
+}
+
+template void Component::Impl::onScene(const msg::KeyedScene_&, const std::string&);
+template void Component::Impl::onScene(const msg::Scene_&, const std::string&);
+
+void Component::Impl::workerLoop() {
+  MapF acceptability;
+  MapF cost;
+  msg::KeyedCostMap_ keyed;
+  msg::CostMap_ raw;
+  nav::OccupancyGrid_ grid;
+  while (auto item = queue_.pop()) {
+    auto& [robot, job] = *item;
+    try {
+      process(job, acceptability, cost, keyed, raw, grid);
+    } catch (const std::invalid_argument& e) {
+      reject(robot, e.what());
+    } catch (const std::exception& e) {
+      logger_->error("robot '" + robot + "': " + e.what() + " (scene dropped)");
+      reject(robot, e.what());
+    }
+    queue_.done(robot);
+  }
+}
+
+void Component::Impl::process(Job& job, MapF& acceptability, MapF& cost, msg::KeyedCostMap_& keyed,
+                              msg::CostMap_& raw, nav::OccupancyGrid_& grid) {
+  const SceneInput& in = job.input;
+  if (config_.scene_expiry_s > 0) {
+    const double age_us = stampAgeUs(in.stamp).value_or(microsecondsSince(job.received));
+    if (age_us > config_.scene_expiry_s * 1e6) {
+      ++dropped_expired_;
+      logger_->debug("scene of robot '" + in.robot_id + "' expired (" +
+                     std::to_string(age_us / 1e3) + " ms old)");
+      return;
+    }
+  }
+  InferTiming timing;
+  engine_->infer(in.scene, acceptability, &timing);
+  cost = (1.0f - acceptability.array()).matrix();  // cost = 1 - acceptability
+
+  MapMeta meta;
+  meta.graph_us = timing.validate_us + timing.graph_us;
+  meta.inference_us = timing.forward_us;
+  meta.scene_age_us = stampAgeUs(in.stamp).value_or(microsecondsSince(job.received));
+
+  const ModelHeader& model = engine_->header();
+  const char* refused = nullptr;  // the first writer that refused the map
+  if (costmap_writer_ && in.robot_id.size() <= kMaxRobotIdLength) {
+    fillCostMap(in, cost, model, meta, config_.robot_frame, keyed);
+    if (!costmap_writer_->write(&keyed)) refused = "native costmap";
+  }
+  if (auto it = ros2_by_id_.find(in.robot_id); it != ros2_by_id_.end()) {
+    Ros2Robot& r = *it->second;
+    if (r.grid_writer) {
+      fillOccupancyGrid(cost, in.stamp, config_.robot_frame, grid);
+      if (!r.grid_writer->write(&grid) && refused == nullptr) refused = "ROS 2 costmap";
+    }
+    if (r.raw_writer) {
+      fillCostMap(in, cost, model, meta, config_.robot_frame, raw);
+      if (!r.raw_writer->write(&raw) && refused == nullptr) refused = "ROS 2 costmap_raw";
+    }
+  }
+  if (refused != nullptr) {
+    // A full writer history (resource limits) refuses at scene rate: say it once per 100.
+    if (write_failed_++ % 100 == 0) {
+      logger_->error("robot '" + in.robot_id + "': the " + refused + " writer refused a map (" +
+                     std::to_string(write_failed_.load()) +
+                     " so far; resource limits, docs/robustness.md)");
+    }
+    return;
+  }
+  ++published_;
+  latency_.add(microsecondsSince(job.received));
+  inference_.add(meta.graph_us + meta.inference_us);
+}
+
+}  // namespace sngnn2d::component
