@@ -53,17 +53,32 @@ struct Engine::Impl {
     for (const DeconvSpec& d : h.deconvs) max_width = std::max(max_width, d.out_channels);
   }
 
-  std::unique_ptr<Workspace> acquire() {
-    std::lock_guard<std::mutex> lock(pool_mutex);
-    if (pool.empty()) return std::make_unique<Workspace>();
-    auto ws = std::move(pool.back());
-    pool.pop_back();
-    return ws;
-  }
-  void release(std::unique_ptr<Workspace> ws) {
-    std::lock_guard<std::mutex> lock(pool_mutex);
-    pool.push_back(std::move(ws));
-  }
+  // A workspace borrowed from the pool; it goes back when the lease ends, on every path
+  // (return or exception), so a throwing scene never leaks or strands a workspace.
+  class Lease {
+   public:
+    explicit Lease(Impl& im) : im_(im) {
+      std::lock_guard<std::mutex> lock(im_.pool_mutex);
+      if (im_.pool.empty()) {
+        ws_ = std::make_unique<Workspace>();
+      } else {
+        ws_ = std::move(im_.pool.back());
+        im_.pool.pop_back();
+      }
+    }
+    ~Lease() {
+      std::lock_guard<std::mutex> lock(im_.pool_mutex);
+      im_.pool.push_back(std::move(ws_));
+    }
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    Workspace& operator*() const { return *ws_; }
+    Workspace* operator->() const { return ws_.get(); }
+
+   private:
+    Impl& im_;
+    std::unique_ptr<Workspace> ws_;
+  };
 
   // Runs the R-GCN stack; returns the final activations (num_nodes x last width).
   ConstRowMap runGnn(const Graph& g, Workspace& ws) const {
@@ -144,12 +159,7 @@ void Engine::infer(const Scene& scene, MapF& out, InferTiming* timing) const {
     throw ConfigError("Engine::infer: model '" + im.model.header.name +
                       "' is a 1d model; use score()");
   }
-  auto ws = impl_->acquire();
-  struct Return {  // the workspace goes back to the pool whatever happens
-    Impl& im;
-    std::unique_ptr<Workspace>& ws;
-    ~Return() { im.release(std::move(ws)); }
-  } give_back{*impl_, ws};
+  const Impl::Lease ws(*impl_);
 
   im.run(scene, *ws, timing);
   const auto t0 = Clock::now();
@@ -170,12 +180,7 @@ float Engine::score(const Scene& scene) const {
     throw ConfigError("Engine::score: model '" + im.model.header.name +
                       "' is a 2d model; use infer()");
   }
-  auto ws = impl_->acquire();
-  struct Return {
-    Impl& im;
-    std::unique_ptr<Workspace>& ws;
-    ~Return() { im.release(std::move(ws)); }
-  } give_back{*impl_, ws};
+  const Impl::Lease ws(*impl_);
   im.run(scene, *ws, nullptr);
   return im.runGnn(ws->graph, *ws)(ws->graph.room_node, 0);
 }
@@ -187,9 +192,8 @@ void Engine::forward(const Graph& graph, MapF& out) const {
     throw ConfigError("Engine::forward: graph grid_n = " + std::to_string(graph.grid_n) +
                       ", the model's is " + std::to_string(impl_->model.header.grid_n));
   }
-  auto ws = impl_->acquire();
+  const Impl::Lease ws(*impl_);
   impl_->forward2d(graph, *ws, out);
-  impl_->release(std::move(ws));
 }
 
 float Engine::forwardScore(const Graph& graph) const {
@@ -198,10 +202,8 @@ float Engine::forwardScore(const Graph& graph) const {
   if (graph.grid_n != 0)
     throw ConfigError(
         "Engine::forwardScore: the graph has a grid; build it with this engine's graphBuilder()");
-  auto ws = impl_->acquire();
-  const float v = impl_->runGnn(graph, *ws)(graph.room_node, 0);
-  impl_->release(std::move(ws));
-  return v;
+  const Impl::Lease ws(*impl_);
+  return impl_->runGnn(graph, *ws)(graph.room_node, 0);
 }
 
 const GraphBuilder& Engine::graphBuilder() const {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "sngnn2d/base/check.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/validate.hpp"
 
@@ -132,13 +133,10 @@ GraphBuilder::GraphBuilder(const GraphGeometry& geometry) : geometry_(geometry) 
     throw ConfigError("GraphBuilder: grid_n = " + std::to_string(geometry_.grid_n) +
                       " must lie in [1, 256]");
   }
-  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!positive(geometry_.area_m) || !positive(geometry_.position_scale_m) ||
-      !positive(geometry_.count_scale) || !positive(geometry_.max_wall_segment_m)) {
-    throw ConfigError(
-        "GraphBuilder: area_m, position_scale_m, count_scale and "
-        "max_wall_segment_m must be finite and positive");
-  }
+  check::positive(geometry_.area_m, "GraphBuilder", "area_m");
+  check::positive(geometry_.position_scale_m, "GraphBuilder", "position_scale_m");
+  check::positive(geometry_.count_scale, "GraphBuilder", "count_scale");
+  check::positive(geometry_.max_wall_segment_m, "GraphBuilder", "max_wall_segment_m");
   if (!geometry_.with_grid) return;
   const int n = geometry_.grid_n;
   grid_features_.assign(static_cast<std::size_t>(n) * n * kNumFeatures, 0.0f);

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 
+#include "sngnn2d/base/file_io.hpp"
 #include "sngnn2d/engine.hpp"
 
 namespace sngnn2d {
@@ -80,6 +81,23 @@ TEST_F(TrainedModel, TheMapMirrorsWithTheScene) {
   for (int r = 0; r < kMapSize; ++r)
     for (int c = 0; c < kMapSize; ++c) diff += std::abs(a(r, c) - b(r, kMapSize - 1 - c));
   EXPECT_LT(diff / kMapCells, 0.05);
+}
+
+}  // namespace
+}  // namespace sngnn2d
+
+namespace sngnn2d {
+namespace {
+
+// The writer and the reader agree with the files on disk: loading a shipped model and saving it
+// again gives the same bytes (so a change to the byte I/O cannot silently change the format).
+TEST(ShippedModels, RoundTripByteForByte) {
+  for (const char* name : {"sngnn2d.model", "sngnn1d.model"}) {
+    const auto path = std::filesystem::path(SNGNN2D_SOURCE_DIR) / "models" / name;
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shipped model at " << path;
+    const std::vector<std::uint8_t> bytes = readFileBytes(path);
+    EXPECT_EQ(saveModelToBytes(loadModelFromBytes(bytes)), bytes) << name;
+  }
 }
 
 }  // namespace

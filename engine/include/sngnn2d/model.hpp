@@ -44,6 +44,10 @@ inline constexpr std::uint32_t kModelFormatVersion = 1;
 inline constexpr std::uint32_t kMaxModelHeaderBytes = 64u * 1024u;
 inline constexpr std::uint32_t kMaxModelTensors = 256;
 inline constexpr std::uint32_t kMaxTensorElements = 16u * 1024u * 1024u;
+/// Widest layer (features or channels) a model may have.
+inline constexpr int kMaxModelWidth = 4096;
+/// Most R-GCN layers a model may have.
+inline constexpr int kMaxModelLayers = 64;
 /// Version of the graph layout (node features, relation list) a model was trained on.
 inline constexpr int kGraphSchemaVersion = 1;
 
