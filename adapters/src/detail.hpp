@@ -8,32 +8,13 @@
 #include <string_view>
 
 #include "sngnn2d/adapters/errors.hpp"
+#include "sngnn2d/base/check.hpp"
 #include "sngnn2d/adapters/grid.hpp"
 
 namespace sngnn2d::adapters::detail {
 
-/// A number as the messages print it: shortest round-trip-ish form, "nan", "inf", "-inf".
-inline std::string num(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-/// "<where>: <field> = <value> <requirement>".
-inline std::string message(std::string_view where, std::string_view field, double value,
-                           std::string_view requirement) {
-  std::string m(where);
-  m += ": ";
-  m += field;
-  m += " = ";
-  m += num(value);
-  m += ' ';
-  m += requirement;
-  return m;
-}
+using check::message;
+using check::num;
 
 [[noreturn]] inline void throwConfig(std::string_view where, std::string_view field, double value,
                                      std::string_view requirement) {
@@ -47,12 +28,12 @@ inline std::string message(std::string_view where, std::string_view field, doubl
 
 /// Throws ConfigError unless v is finite and > 0.
 inline void requirePositive(double v, std::string_view where, std::string_view field) {
-  if (!std::isfinite(v) || v <= 0.0) throwConfig(where, field, v, "must be finite and > 0");
+  check::positive<ConfigError>(v, where, field);
 }
 
 /// Throws ConfigError unless v is finite.
 inline void requireFiniteValue(double v, std::string_view where, std::string_view field) {
-  if (!std::isfinite(v)) throwConfig(where, field, v, "is not finite");
+  check::finite<ConfigError>(v, where, field);
 }
 
 /// Throws ConfigError unless the pose is finite.

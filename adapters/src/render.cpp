@@ -62,30 +62,27 @@ cv::Point toCvPoint(const Eigen::Vector2d& p) {
 
 void requireFiniteScene(const Scene& scene) {
   constexpr std::string_view where = "renderScene";
-  const auto check = [&](double v, const std::string& field) {
-    if (!std::isfinite(v)) {
-      throw InvalidSceneError(std::string(where) + ": scene." + field + " = " + detail::num(v) +
-                              " is not finite");
-    }
+  const auto finite = [&](double v, const std::string& field) {
+    check::finite<InvalidSceneError>(v, where, "scene." + field);
   };
   for (std::size_t k = 0; k < scene.humans.size(); ++k) {
     const auto& h = scene.humans[k];
     const std::string f = "humans[" + std::to_string(k) + "]";
-    check(h.x, f + ".x");
-    check(h.y, f + ".y");
-    check(h.yaw, f + ".yaw");
+    finite(h.x, f + ".x");
+    finite(h.y, f + ".y");
+    finite(h.yaw, f + ".yaw");
   }
   for (std::size_t k = 0; k < scene.objects.size(); ++k) {
     const auto& o = scene.objects[k];
     const std::string f = "objects[" + std::to_string(k) + "]";
-    check(o.x, f + ".x");
-    check(o.y, f + ".y");
-    check(o.yaw, f + ".yaw");
+    finite(o.x, f + ".x");
+    finite(o.y, f + ".y");
+    finite(o.yaw, f + ".yaw");
   }
   for (std::size_t k = 0; k < scene.room.size(); ++k) {
     const std::string f = "room[" + std::to_string(k) + "]";
-    check(scene.room[k].x(), f + ".x");
-    check(scene.room[k].y(), f + ".y");
+    finite(scene.room[k].x(), f + ".x");
+    finite(scene.room[k].y(), f + ".y");
   }
 }
 

@@ -36,12 +36,9 @@ enum class ValueKind : std::uint8_t {
   Cost,           ///< 1 - acceptability: 0 = free, 1 = the worst social cost
 };
 
-/// A pose in the plane: position [m] and heading [rad, counter-clockwise from +x].
-struct Pose2D {
-  double x = 0.0;
-  double y = 0.0;
-  double yaw = 0.0;
-};
+/// A pose in the plane: position [m] and heading [rad, counter-clockwise from +x]. The one planar
+/// pose type of the project (sngnn2d/base/geometry.hpp), named here for the adapters' users.
+using ::sngnn2d::Pose2D;
 
 /// Interpolation when a map is resampled into another grid.
 enum class Interpolation : std::uint8_t {
