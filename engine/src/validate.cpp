@@ -14,28 +14,13 @@
 #include <system_error>
 #include <vector>
 
+#include "sngnn2d/base/check.hpp"
 #include "sngnn2d/errors.hpp"
 
 namespace sngnn2d {
 namespace {
 
-/// Shortest of "%.6g" .. "%.17g" that reads back as the same double: "0.0001", not
-/// "0.00010000000000000000479"; "100.00000001", not "100". Locale-independent.
-std::string formatNumber(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  std::array<char, 64> buffer{};
-  char* end = buffer.data();
-  for (int precision = 6; precision <= 17; ++precision) {
-    const auto written = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value,
-                                       std::chars_format::general, precision);
-    end = written.ptr;
-    double parsed = 0.0;
-    const auto read = std::from_chars(buffer.data(), end, parsed);
-    if (read.ec == std::errc{} && parsed == value) break;
-  }
-  return std::string(buffer.data(), end);
-}
+using check::num;
 
 /// "humans[2].x": built only when a check fails, so a valid scene costs no string allocations.
 struct FieldName {
@@ -52,15 +37,15 @@ struct FieldName {
 
 std::optional<std::string> checkFinite(const FieldName& field, double value) {
   if (std::isfinite(value)) return std::nullopt;
-  return field.str() + " = " + formatNumber(value) + " is not finite";
+  return field.str() + " = " + num(value) + " is not finite";
 }
 
 std::optional<std::string> checkCoordinate(const FieldName& field, double value,
                                            const SceneLimits& limits) {
   if (auto problem = checkFinite(field, value)) return problem;
   if (std::abs(value) <= limits.max_abs_coordinate_m) return std::nullopt;  // false for NaN limit
-  return field.str() + " = " + formatNumber(value) +
-         " is beyond max_abs_coordinate_m = " + formatNumber(limits.max_abs_coordinate_m);
+  return field.str() + " = " + num(value) +
+         " is beyond max_abs_coordinate_m = " + num(limits.max_abs_coordinate_m);
 }
 
 std::optional<std::string> checkCount(const char* field, std::size_t count, const char* unit,
@@ -119,8 +104,8 @@ std::optional<std::string> findProblem(const Scene& scene, const SceneLimits& li
     if (auto p = checkFinite({"humans", i, "vy"}, h.vy)) return p;
     const double speed = std::hypot(h.vx, h.vy);
     if (!(speed <= limits.max_speed_mps)) {
-      return FieldName{"humans", i, ""}.str() + " speed hypot(vx, vy) = " + formatNumber(speed) +
-             " m/s is above max_speed_mps = " + formatNumber(limits.max_speed_mps);
+      return FieldName{"humans", i, ""}.str() + " speed hypot(vx, vy) = " + num(speed) +
+             " m/s is above max_speed_mps = " + num(limits.max_speed_mps);
     }
   }
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
@@ -190,14 +175,14 @@ std::optional<std::string> findProblem(const Scene& scene, const SceneLimits& li
   if (!scene.room.empty()) {
     const double area = std::abs(signedArea(scene.room));
     if (!(area >= limits.min_room_area_m2)) {
-      return "room area " + formatNumber(area) +
-             " m^2 is below min_room_area_m2 = " + formatNumber(limits.min_room_area_m2);
+      return "room area " + num(area) +
+             " m^2 is below min_room_area_m2 = " + num(limits.min_room_area_m2);
     }
   }
 
   // 6. Score.
   if (scene.score && !(*scene.score >= 0.0 && *scene.score <= 100.0)) {
-    return "score = " + formatNumber(*scene.score) + " is not in [0, 100]";
+    return "score = " + num(*scene.score) + " is not in [0, 100]";
   }
   return std::nullopt;
 }

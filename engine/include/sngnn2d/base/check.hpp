@@ -3,8 +3,9 @@
 // e.g. "SimulatorConfig: dt_s = -0.1 must be finite and > 0".
 #pragma once
 
+#include <array>
+#include <charconv>
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -12,14 +13,23 @@
 
 namespace sngnn2d::check {
 
-/// A number as messages print it: up to 10 significant digits, "nan", "inf", "-inf".
+/// A number as messages print it: the shortest of "%.6g" .. "%.17g" that reads back as the same
+/// double ("0.0001", not "0.00010000000000000000479"; "100.00000001", not "100"), "nan", "inf",
+/// "-inf". Locale-independent.
 inline std::string num(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
+  std::array<char, 64> buffer{};
+  char* end = buffer.data();
+  for (int precision = 6; precision <= 17; ++precision) {
+    const auto written = std::to_chars(buffer.data(), buffer.data() + buffer.size(), v,
+                                       std::chars_format::general, precision);
+    end = written.ptr;
+    double parsed = 0.0;
+    const auto read = std::from_chars(buffer.data(), end, parsed);
+    if (read.ec == std::errc{} && parsed == v) break;
+  }
+  return std::string(buffer.data(), end);
 }
 
 /// "<where>: <field> = <value> <requirement>".
