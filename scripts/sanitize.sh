@@ -44,7 +44,8 @@ for mode in "${modes[@]}"; do
       build="${SNGNN2D_ASAN_BUILD_DIR:-$root/build-asan}"
       echo "sanitize: AddressSanitizer + UBSan, whole suite, in $build"
       configure_and_build "$build" -DSNGNN2D_SANITIZE=address,undefined
-      (cd "$build" && ctest --output-on-failure -j"$jobs" --timeout 1200)
+      # The packaging and lint tests check files, not memory: the normal suite runs them once.
+      (cd "$build" && ctest --output-on-failure -j"$jobs" --timeout 1200 -LE '^(install|package|lint)$')
       ;;
     tsan)
       build="${SNGNN2D_TSAN_BUILD_DIR:-$root/build-tsan}"
