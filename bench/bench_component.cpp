@@ -21,15 +21,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
-#include <fastdds/dds/publisher/DataWriterListener.hpp>
-#include <fastdds/dds/subscriber/DataReaderListener.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
 #include <thread>
 
+#include "sngnn2d/component/costmap_client.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
 #include "sngnn2d/component/messages.hpp"
 #include "sngnn2d/component/qos.hpp"
@@ -38,7 +36,6 @@
 namespace {
 
 namespace comp = sngnn2d::component;
-namespace fdds = eprosima::fastdds::dds;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
@@ -106,35 +103,30 @@ class Node {
   pid_t pid_ = -1;
 };
 
-// Arrival times of maps by sequence number, with the engine time each map reports.
-class MapListener : public fdds::DataReaderListener {
+// Arrival times of maps by sequence number, with the engine time each map reports (fed by the
+// client's callback).
+class Arrivals {
  public:
-  void on_data_available(fdds::DataReader* reader) override {
-    comp::msg::KeyedCostMap_ m;
-    fdds::SampleInfo info;
-    while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      std::lock_guard lock(mutex_);
-      arrivals_[m.sequence_number()] = {Clock::now(),
-                                        m.timing().graph_us() + m.timing().inference_us()};
-    }
-  }
-  void on_subscription_matched(fdds::DataReader*,
-                               const fdds::SubscriptionMatchedStatus& s) override {
-    matched_ = s.current_count;
-  }
   struct Arrival {
     Clock::time_point at;
     double engine_us;
   };
-  std::map<std::uint32_t, Arrival> arrivals() {
+  void add(const comp::CostMapReply& r) {
+    const auto& t = r.message->timing();
+    std::lock_guard lock(mutex_);
+    arrivals_[r.sequence_number] = {Clock::now(), t.graph_us() + t.inference_us()};
+  }
+  std::map<std::uint32_t, Arrival> all() const {
     std::lock_guard lock(mutex_);
     return arrivals_;
   }
-  std::atomic<int> matched_{0};
+  std::size_t size() const {
+    std::lock_guard lock(mutex_);
+    return arrivals_.size();
+  }
 
  private:
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::map<std::uint32_t, Arrival> arrivals_;
 };
 
@@ -155,43 +147,26 @@ void BM_EndToEnd(benchmark::State& state) {
   Node node(domain, profile);
 
   comp::ParticipantPtr participant = comp::makeParticipant(domain, profile);
-  comp::registerType(*participant, fdds::TypeSupport(new comp::KeyedScenePubSubType()));
-  comp::registerType(*participant, fdds::TypeSupport(new comp::KeyedCostMapPubSubType()));
-  comp::PublisherPtr publisher = comp::makePublisher(*participant);
-  comp::SubscriberPtr subscriber = comp::makeSubscriber(*participant);
-  fdds::DataWriterQos wqos;
-  publisher->get_datawriter_qos_from_profile("sngnn2d_reliable", wqos);
-  fdds::DataReaderQos rqos;
-  subscriber->get_datareader_qos_from_profile("sngnn2d_reliable", rqos);
-  MapListener listener;
-  comp::TopicPtr scene_topic =
-      comp::makeTopic(*participant, "sngnn2d/scene", comp::kKeyedSceneTypeName);
-  comp::TopicPtr map_topic =
-      comp::makeTopic(*participant, "sngnn2d/costmap", comp::kKeyedCostMapTypeName);
-  comp::WriterPtr writer = comp::makeWriter(*publisher, *scene_topic, wqos);
-  comp::ReaderPtr reader = comp::makeReader(*subscriber, *map_topic, rqos, &listener);
+  Arrivals arrivals;
+  comp::CostMapClientOptions options;
+  options.robot_id = "bench";
+  options.scene_writer_profile = "sngnn2d_reliable";  // the node's profiles (Node above)
+  options.costmap_reader_profile = "sngnn2d_reliable";
+  options.reply_timeout_s = 0.1;  // warm-up: a scene every 100 ms for up to 20 s
+  options.attempts = 200;
+  auto client = std::make_unique<comp::CostMapClient>(
+      *participant, options, [&](const comp::CostMapReply& r) { arrivals.add(r); });
 
   // Matched both ways: a map arrives for a warm-up scene (also warms the engine's workspace).
   sngnn2d::Scene scene;
   scene.humans = {{1, 1.5, 0.5, M_PI, 0, 0}, {2, 1.5, -0.5, 0, 0, 0}, {3, -2, 1, 1.5, 0, 0}};
   scene.room = {{-3.5, -3.5}, {3.5, -3.5}, {3.5, 3.5}, {-3.5, 3.5}};
   scene.interactions = {{1, 2}};
-  comp::msg::KeyedScene_ msg;
-  comp::sceneToMsg(scene, msg);
-  msg.robot_id("bench");
-  msg.header().frame_id("base_link");
-  const auto warm_end = Clock::now() + std::chrono::seconds(20);
-  std::uint32_t seq = 0;
-  while (listener.arrivals().empty() && Clock::now() < warm_end) {
-    msg.sequence_number(++seq);
-    writer->write(&msg);
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  if (listener.arrivals().empty()) {
+  if (!client->request(scene)) {
     state.SkipWithError("no map arrived: is sngnn2d_node built (SNGNN2D_NODE)?");
     return;
   }
-  const std::uint32_t first = seq + 1;
+  const std::size_t warm_maps = arrivals.size();
   const auto count = static_cast<std::uint32_t>(std::max(1.0, rate * cfg.seconds));
   std::map<std::uint32_t, Clock::time_point> sent;
   for (auto _ : state) {
@@ -199,23 +174,27 @@ void BM_EndToEnd(benchmark::State& state) {
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate));
     auto next = Clock::now();
     for (std::uint32_t i = 0; i < count; ++i) {
-      msg.sequence_number(first + i);
-      sent[first + i] = Clock::now();
-      writer->write(&msg);
+      const auto at = Clock::now();
+      try {
+        sent[client->send(scene)] = at;
+      } catch (const comp::DdsError&) {
+        // refused by our writer: counted as lost below (never sent, never answered)
+      }
       next += period;
       std::this_thread::sleep_until(next);
     }
     const auto drain_end = Clock::now() + std::chrono::seconds(2);
-    while (listener.arrivals().size() < count + first - 1 && Clock::now() < drain_end) {
+    while (arrivals.size() < count + warm_maps && Clock::now() < drain_end) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     state.SetIterationTime(cfg.seconds);
   }
-  const auto arrivals = listener.arrivals();
+  client.reset();  // no callback from here on
+  const auto arrived = arrivals.all();
   std::vector<double> e2e, engine;
   for (const auto& [s, t] : sent) {
-    auto it = arrivals.find(s);
-    if (it == arrivals.end()) continue;
+    auto it = arrived.find(s);
+    if (it == arrived.end()) continue;
     e2e.push_back(std::chrono::duration<double, std::micro>(it->second.at - t).count());
     engine.push_back(it->second.engine_us);
   }
@@ -224,11 +203,9 @@ void BM_EndToEnd(benchmark::State& state) {
   state.counters["p99_us"] = quantile(e2e, 0.99);
   state.counters["engine_us"] = quantile(engine, 0.5);
   state.counters["engine_share"] = p50 > 0 ? quantile(engine, 0.5) / p50 : 0.0;
-  state.counters["lost"] = static_cast<double>(sent.size() - e2e.size());
+  state.counters["lost"] = static_cast<double>(count - e2e.size());
   state.SetItemsProcessed(static_cast<std::int64_t>(e2e.size()));
   state.SetLabel(udp_only ? "udp" : "shm+udp");
-  reader.reset();
-  writer.reset();
 }
 
 // rate, transport, domain offset

@@ -7,6 +7,7 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <unordered_map>
@@ -43,12 +44,11 @@ void validateOptions(const CostMapClientOptions& o) {
     throw ConfigError(std::string(kWhere) + ": frame_id has " + std::to_string(o.frame_id.size()) +
                       " bytes, more than kMaxFrameIdLength = " + std::to_string(kMaxFrameIdLength));
   }
-  if (o.scene_topic.empty()) throw ConfigError(std::string(kWhere) + ": scene_topic is empty");
   if (o.costmap_topic.empty()) throw ConfigError(std::string(kWhere) + ": costmap_topic is empty");
   check::positive(o.reply_timeout_s, kWhere, "reply_timeout_s");
   check::that(o.attempts >= 1, kWhere, "attempts", o.attempts, "must be >= 1");
   check::inRange(o.max_robot_ids, 1, 65536, kWhere, "max_robot_ids");
-  if (!o.scene_writer_profile.empty() &&
+  if (!o.scene_topic.empty() && !o.scene_writer_profile.empty() &&
       !profileExists(ProfileKind::DataWriter, o.scene_writer_profile)) {
     throw ConfigError(std::string(kWhere) + ": data_writer profile '" + o.scene_writer_profile +
                       "' (scene_writer_profile) is not loaded (loadQosFile, qos.hpp)");
@@ -74,22 +74,23 @@ struct CostMapClient::Impl : public dds::DataWriterListener, public dds::DataRea
     validateOptions(options);
     registerType(participant, dds::TypeSupport(new KeyedScenePubSubType()));
     registerType(participant, dds::TypeSupport(new KeyedCostMapPubSubType()));
-    publisher = makePublisher(participant);
-    subscriber = makeSubscriber(participant);
-    scene_topic = makeTopic(participant, options.scene_topic, kKeyedSceneTypeName);
-    map_topic = makeTopic(participant, options.costmap_topic, kKeyedCostMapTypeName);
-
-    dds::DataWriterQos wq = dds::DATAWRITER_QOS_DEFAULT;
-    if (!options.scene_writer_profile.empty()) {
-      publisher->get_datawriter_qos_from_profile(options.scene_writer_profile, wq);
+    if (!options.scene_topic.empty()) {
+      publisher = makePublisher(participant);
+      scene_topic = makeTopic(participant, options.scene_topic, kKeyedSceneTypeName);
+      dds::DataWriterQos wq = dds::DATAWRITER_QOS_DEFAULT;
+      if (!options.scene_writer_profile.empty()) {
+        publisher->get_datawriter_qos_from_profile(options.scene_writer_profile, wq);
+      }
+      wq.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+      writer = makeWriter(*publisher, *scene_topic,
+                          detail::sizedForInstances(wq, options.max_robot_ids), this);
     }
-    wq.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    subscriber = makeSubscriber(participant);
+    map_topic = makeTopic(participant, options.costmap_topic, kKeyedCostMapTypeName);
     dds::DataReaderQos rq = dds::DATAREADER_QOS_DEFAULT;
     if (!options.costmap_reader_profile.empty()) {
       subscriber->get_datareader_qos_from_profile(options.costmap_reader_profile, rq);
     }
-    writer = makeWriter(*publisher, *scene_topic,
-                        detail::sizedForInstances(wq, options.max_robot_ids), this);
     reader = makeReader(*subscriber, *map_topic,
                         detail::sizedForInstances(rq, options.max_robot_ids), this);
   }
@@ -115,7 +116,7 @@ struct CostMapClient::Impl : public dds::DataWriterListener, public dds::DataRea
       msg::KeyedCostMap_ m;
       dds::SampleInfo info;
       while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
-        if (info.valid_data) onMap(std::move(m));
+        if (info.valid_data) onMap(std::move(m), info.publication_handle);
         m = msg::KeyedCostMap_();
       }
     } catch (...) {
@@ -123,7 +124,7 @@ struct CostMapClient::Impl : public dds::DataWriterListener, public dds::DataRea
     }
   }
 
-  void onMap(msg::KeyedCostMap_&& m) {
+  void onMap(msg::KeyedCostMap_&& m, const dds::InstanceHandle_t& writer_handle) {
     std::string robot = m.robot_id().to_string();
     if (!options.all_robots && robot != options.robot_id) return;
     CostMapReply reply;
@@ -135,21 +136,35 @@ struct CostMapClient::Impl : public dds::DataWriterListener, public dds::DataRea
     }
     reply.latency_us = stampAgeUs(m.header().stamp()).value_or(-1.0);
     reply.robot_id = std::move(robot);
+    std::ostringstream handle;
+    handle << writer_handle;
+    reply.writer = handle.str();
     reply.sequence_number = m.sequence_number();
     reply.message = std::make_shared<const msg::KeyedCostMap_>(std::move(m));
+    // The callback first: whoever request() or waitFor() wakes knows it has seen the map too.
+    if (callback) {
+      try {
+        callback(reply);
+      } catch (...) {
+        // A throwing callback must not end the listener; the map is still kept.
+      }
+    }
     {
       std::lock_guard lock(mutex);
       auto& recent = maps[reply.robot_id];
       if (recent.size() == kRecentMaps) recent.pop_front();
-      recent.push_back({++arrivals, reply});
+      recent.push_back({++arrivals, std::move(reply)});
     }
     arrived.notify_all();
-    if (callback) callback(reply);
   }
 
   // --- sending --------------------------------------------------------------------------------
 
   void write(const msg::KeyedScene_& m) {
+    if (!writer) {
+      throw std::logic_error(std::string(kWhere) +
+                             ": a listener only (scene_topic is empty) cannot send scenes");
+    }
     if (!writer->write(const_cast<msg::KeyedScene_*>(&m))) {
       throw DdsError(std::string(kWhere) + ": the scene writer refused scene " +
                      std::to_string(m.sequence_number()) + " of robot '" +
@@ -257,7 +272,8 @@ CostMapClient::~CostMapClient() = default;
 
 bool CostMapClient::waitForNode(std::chrono::milliseconds timeout) const {
   const auto end = SteadyClock::now() + timeout;
-  while (impl_->matched_readers <= 0 || impl_->matched_writers <= 0) {
+  const bool sends = impl_->writer != nullptr;
+  while ((sends && impl_->matched_readers <= 0) || impl_->matched_writers <= 0) {
     if (SteadyClock::now() >= end) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }

@@ -29,6 +29,9 @@ endfunction()
 sngnn2d_component_dds_test(test_component_loopback
   SOURCES test_loopback.cpp
   LIBS sngnn2d::component sngnn2d::adapters)
+sngnn2d_component_dds_test(test_component_costmap_client
+  SOURCES test_costmap_client.cpp
+  LIBS sngnn2d::component)
 sngnn2d_component_dds_test(test_component_node
   SOURCES test_node.cpp
   LIBS sngnn2d::component)

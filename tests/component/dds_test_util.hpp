@@ -1,6 +1,8 @@
-// Helpers of the component's loopback tests: participants on 127.0.0.1 only, typed readers and
-// writers that record what they see, waiting for match events (never a fixed sleep), a model
-// made at test time and scenes whose answer the test computes with the engine directly.
+// Helpers of the component's loopback tests: participants on 127.0.0.1 only, the options of the
+// library's CostMapClient (scenes out, maps in: every test talks to the node's native topics
+// through it), typed readers and writers for the other topics (Status, ROS 2, foreign writers)
+// that record what they see, waiting for match events (never a fixed sleep), a model made at test
+// time and scenes whose answer the test computes with the engine directly.
 //
 // Every participant uses sngnn2d_participant_localhost (qos/sngnn2d_qos.xml): UDP restricted to
 // 127.0.0.1 plus shared memory, unicast discovery to 127.0.0.1, no multicast, short initial
@@ -24,6 +26,7 @@
 #include <vector>
 
 #include "sngnn2d/component/component.hpp"
+#include "sngnn2d/component/costmap_client.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
 #include "sngnn2d/component/messages.hpp"
 #include "sngnn2d/component/qos.hpp"
@@ -123,6 +126,44 @@ MapF expectedCost(const SceneMsg& m) {
   return (1.0f - acceptability.array()).matrix();
 }
 
+/// What the component must answer for a robot-frame scene sent by a CostMapClient (it travels as
+/// a message: walls as float32).
+inline MapF expectedCost(const Scene& scene) {
+  comp::msg::KeyedScene_ m;
+  comp::sceneToMsg(scene, m);
+  return expectedCost(m);
+}
+
+/// Options of a test's CostMapClient: robot `robot_id`, maps read with `reader_profile` (the node's
+/// costmap_writer profile or one compatible with it), answers awaited 2 s, 5 times.
+inline comp::CostMapClientOptions clientOptions(
+    const std::string& robot_id, const std::string& reader_profile = "sngnn2d_realtime",
+    bool all_robots = false) {
+  loadTestQos();
+  comp::CostMapClientOptions o;
+  o.robot_id = robot_id;
+  o.costmap_reader_profile = reader_profile;
+  o.all_robots = all_robots;
+  o.reply_timeout_s = 2.0;
+  return o;
+}
+
+/// Polls `client`'s newest map until `pred` holds for it (a condition that stays true for later
+/// maps, such as "stamped after t"). @return that map, std::nullopt after `timeout`.
+inline std::optional<comp::CostMapReply> waitForMap(
+    const comp::CostMapClient& client, const std::function<bool(const comp::CostMapReply&)>& pred,
+    std::chrono::milliseconds timeout = 10s) {
+  std::optional<comp::CostMapReply> found;
+  waitUntil(
+      [&] {
+        found = client.latest();
+        return found && pred(*found);
+      },
+      timeout);
+  if (found && !pred(*found)) found.reset();
+  return found;
+}
+
 /// A writer of T with match counting.
 template <typename PubSubType>
 class TestWriter : public dds::DataWriterListener {
@@ -163,7 +204,8 @@ class TestWriter : public dds::DataWriterListener {
   std::atomic<int> incompatible_{0};
 };
 
-/// A reader of T that keeps every sample it takes.
+/// A reader of T that keeps every sample it takes (Status, ROS 2 topics: the native maps are the
+/// CostMapClient's).
 template <typename PubSubType>
 class TestReader : public dds::DataReaderListener {
  public:

@@ -26,7 +26,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using SceneWriter = TestWriter<comp::KeyedScenePubSubType>;
-using MapReader = TestReader<comp::KeyedCostMapPubSubType>;
 using StatusReader = TestReader<comp::msg::Status_PubSubType>;
 
 constexpr int kDomainBase = 96;
@@ -79,9 +78,12 @@ TEST(Faults, ScenePublisherKilledAndRestarted) {
   Process node(nodeArgs(nodeYaml(dir.path()), domain));
   ASSERT_TRUE(node.waitForOutput("ready on domain")) << node.output();
   auto app = testParticipant(domain);
-  MapReader maps(*app, "sngnn2d/costmap", "sngnn2d_realtime");
+  // A listener only: scene_player is the robot's one scene writer.
+  comp::CostMapClientOptions listen = clientOptions("pub");
+  listen.scene_topic.clear();
+  comp::CostMapClient maps(*app, listen);
   StatusReader status(*app, "sngnn2d/status", "sngnn2d_reliable");
-  ASSERT_TRUE(maps.waitForMatch() && status.waitForMatch()) << node.output();
+  ASSERT_TRUE(maps.waitForNode(10s) && status.waitForMatch()) << node.output();
 
   const std::vector<std::string> player_args = {
       "--scenes",   (dir.path() / "scenes.jsonl").string(),
@@ -92,7 +94,7 @@ TEST(Faults, ScenePublisherKilledAndRestarted) {
       "--rate",     "20",
       "--wait",     "30"};
   auto player = std::make_unique<Process>(player_args, SNGNN2D_SCENE_PLAYER_EXE);
-  ASSERT_TRUE(maps.waitFor([](const auto& m) { return m.robot_id().to_string() == "pub"; }, 30s))
+  ASSERT_TRUE(waitForMap(maps, [](const auto&) { return true; }, 30s))
       << player->output() << node.output();
   ASSERT_TRUE(status.waitFor([](const auto& s) { return s.matched_scene_writers() == 1; }, 10s));
 
@@ -102,11 +104,8 @@ TEST(Faults, ScenePublisherKilledAndRestarted) {
   player = std::make_unique<Process>(player_args, SNGNN2D_SCENE_PLAYER_EXE);
 
   // Maps of the new publisher's scenes: stamped after the kill.
-  const auto after = maps.waitFor(
-      [&](const auto& m) {
-        return m.robot_id().to_string() == "pub" && stampNs(m.header().stamp()) > killed_ns;
-      },
-      30s);
+  const auto after = waitForMap(
+      maps, [&](const auto& r) { return stampNs(r.message->header().stamp()) > killed_ns; }, 30s);
   ASSERT_TRUE(after.has_value()) << "no map for the new publisher\n"
                                  << player->output() << node.output();
   // Once the dead writer's lease has run out, the node matches exactly the new one; nothing was
@@ -128,7 +127,9 @@ TEST(Faults, ScenePublisherKilledAndRestarted) {
   // And it still answers after the lease: a map newer than the settled status.
   const std::int64_t settled_ns = stampNs(settled->header().stamp());
   EXPECT_TRUE(
-      maps.waitFor([&](const auto& m) { return stampNs(m.header().stamp()) > settled_ns; }, 10s)
+      waitForMap(
+          maps, [&](const auto& r) { return stampNs(r.message->header().stamp()) > settled_ns; },
+          10s)
           .has_value());
 
   player->signal(SIGTERM);
@@ -149,26 +150,30 @@ TEST(Faults, NodeKilledAndRestartedUnderTheSameEndpoints) {
   auto node = std::make_unique<Process>(nodeArgs(yaml, domain));
   ASSERT_TRUE(node->waitForOutput("ready on domain")) << node->output();
   auto app = testParticipant(domain);
-  SceneWriter writer(*app, "sngnn2d/scene", "sngnn2d_realtime");
-  MapReader maps(*app, "sngnn2d/costmap", "sngnn2d_realtime");
+  comp::CostMapClient client(*app, clientOptions("keep"));
   StatusReader status(*app, "sngnn2d/status", "sngnn2d_reliable");
-  ASSERT_TRUE(writer.waitForMatch() && maps.waitForMatch()) << node->output();
+  ASSERT_TRUE(client.waitForNode(10s)) << node->output();
 
   // 20 Hz of scenes from one writer for the whole test; every scene is kept to check its map.
   std::mutex sent_mutex;
   std::map<std::uint32_t, comp::msg::KeyedScene_> sent;
   std::atomic<bool> publishing{true};
   std::thread publisher([&] {
-    std::uint32_t seq = 0;
+    int k = 0;
     auto next = std::chrono::steady_clock::now();
     while (publishing) {
-      ++seq;
-      auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(static_cast<int>(seq % 3)), "keep", seq);
+      // Stamped here, numbered by the client; recorded before its map can be looked up.
+      auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(++k % 3), "keep", 0);
       {
         std::lock_guard lock(sent_mutex);
-        sent[seq] = m;
+        try {
+          const std::uint32_t seq = client.send(m);
+          m.sequence_number(seq);
+          sent[seq] = m;
+        } catch (const comp::DdsError&) {
+          // A refused write is a lost scene here, as on a busy network.
+        }
       }
-      writer.write(m);
       next += 50ms;  // the scene rate, not a synchronisation
       std::this_thread::sleep_until(next);
     }
@@ -182,26 +187,25 @@ TEST(Faults, NodeKilledAndRestartedUnderTheSameEndpoints) {
     }
   } join{publishing, publisher};
 
-  ASSERT_TRUE(maps.waitFor([](const auto& m) { return m.robot_id().to_string() == "keep"; }, 30s))
-      << node->output();
+  ASSERT_TRUE(waitForMap(client, [](const auto&) { return true; }, 30s)) << node->output();
   node->signal(SIGKILL);
   EXPECT_EQ(node->wait(), -2) << "the node was not killed";
   const std::int64_t killed_ns = nowNs();
   node = std::make_unique<Process>(nodeArgs(yaml, domain));
   ASSERT_TRUE(node->waitForOutput("ready on domain")) << node->output();
 
-  const auto map =
-      maps.waitFor([&](const auto& m) { return stampNs(m.header().stamp()) > killed_ns; }, 40s);
+  const auto map = waitForMap(
+      client, [&](const auto& r) { return stampNs(r.message->header().stamp()) > killed_ns; }, 40s);
   ASSERT_TRUE(map.has_value()) << "no map from the restarted node\n" << node->output();
-  EXPECT_EQ(map->robot_id().to_string(), "keep");
+  EXPECT_EQ(map->robot_id, "keep");
   comp::msg::KeyedScene_ scene;
   {
     std::lock_guard lock(sent_mutex);
-    ASSERT_TRUE(sent.count(map->sequence_number()));
-    scene = sent.at(map->sequence_number());
+    ASSERT_TRUE(sent.count(map->sequence_number));
+    scene = sent.at(map->sequence_number);
   }
-  EXPECT_EQ(stampNs(map->header().stamp()), stampNs(scene.header().stamp()));
-  EXPECT_TRUE(matricesNear(comp::costFromMsg(*map), expectedCost(scene), 1e-6));
+  EXPECT_EQ(stampNs(map->message->header().stamp()), stampNs(scene.header().stamp()));
+  EXPECT_TRUE(matricesNear(map->cost, expectedCost(scene), 1e-6));
   // The status reader, too, hears the new node: counters from zero again, nothing rejected.
   const auto s = status.waitFor(
       [&](const auto& m) { return stampNs(m.header().stamp()) > killed_ns && m.published() > 0; },
@@ -301,7 +305,7 @@ TEST(Faults, DamagedModelFileIsNamedAndExitsThree) {
 }
 
 // A reader that keeps every sample with the writer it came from (SampleInfo::publication_handle,
-// the writer's GUID), with a deeper history than the profile's so that samples of two writers for
+// the writer's GUID, as CostMapReply::writer), with a deeper history than the profile's so that samples of two writers for
 // one instance cannot replace each other before they are taken (keep-last is per instance, not
 // per writer).
 template <typename PubSubType>
@@ -465,31 +469,19 @@ TEST(Faults, HotStandbyTakesOverWhenTheStrongNodeIsKilled) {
   ASSERT_TRUE(weak.waitForOutput("ready on domain") && strong->waitForOutput("ready on domain"))
       << weak.output() << strong->output();
   auto app = testParticipant(domain);
-  SceneWriter writer(*app, "sngnn2d/scene", "sngnn2d_realtime");
-  ByWriter<comp::KeyedCostMapPubSubType> maps(*app, "sngnn2d/costmap",
-                                              "sngnn2d_realtime_exclusive");
-  ASSERT_TRUE(waitUntil([&] { return writer.matched() == 2 && maps.matched() == 2; }, 30s))
-      << "writer matched " << writer.matched() << ", reader matched " << maps.matched();
+  comp::CostMapClientOptions options = clientOptions("standby", "sngnn2d_realtime_exclusive");
+  options.reply_timeout_s = 0.3;
+  options.attempts = 1;
+  comp::CostMapClient client(*app, options);
+  ASSERT_TRUE(waitUntil(
+      [&] { return client.matchedSceneReaders() == 2 && client.matchedMapWriters() == 2; }, 30s))
+      << "writer matched " << client.matchedSceneReaders() << ", reader matched "
+      << client.matchedMapWriters();
 
-  std::uint32_t seq = 0;
   // Sends one scene and waits for its map: the writer (GUID) that answered, or "" on timeout.
   auto answer = [&]() -> std::string {
-    auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(0), "standby", ++seq);
-    if (!writer.write(m)) return "";
-    const std::uint32_t want = seq;
-    std::string by;
-    waitUntil(
-        [&] {
-          for (const auto& e : maps.entries()) {
-            if (e.msg.sequence_number() == want) {
-              by = e.writer;
-              return true;
-            }
-          }
-          return false;
-        },
-        300ms);
-    return by;
+    const auto map = client.request(makeScene(0));
+    return map ? map->writer : std::string();
   };
   // Until the strong node has written this robot once, the first maps may be the weak one's.
   std::string owner;

@@ -94,7 +94,7 @@ TEST(LatestQueue, RefusesANewRobotWhenNoSlotIsIdle) {
   LatestQueue<int> q(2);
   EXPECT_EQ(q.push("a", 1), PushResult::kQueued);
   EXPECT_EQ(q.push("b", 1), PushResult::kQueued);
-  EXPECT_EQ(q.push("c", 1), PushResult::kFull);  // a and b both wait
+  EXPECT_EQ(q.push("c", 1), PushResult::kFull);      // a and b both wait
   EXPECT_EQ(q.push("a", 2), PushResult::kReplaced);  // known robots are still served
   EXPECT_EQ(q.robots(), 2u);
   EXPECT_EQ(q.waiting(), 2u);

@@ -9,25 +9,24 @@
 namespace sngnn2d::test {
 namespace {
 
-using SceneWriter = TestWriter<comp::KeyedScenePubSubType>;
-using MapReader = TestReader<comp::KeyedCostMapPubSubType>;
 using StatusReader = TestReader<comp::msg::Status_PubSubType>;
+using Reply = comp::CostMapReply;
 
 constexpr int kDomainBase = 41;
 
-// A node in its own participant plus a scene writer and map reader in another participant.
+// A node in its own participant plus a CostMapClient in another participant.
 struct Rig {
   explicit Rig(int domain, comp::ComponentConfig config = testConfig(),
-               const std::string& reader_profile = "sngnn2d_realtime")
+               comp::CostMapClientOptions options = clientOptions("robot_a"),
+               comp::CostMapClient::Callback on_map = nullptr)
       : node_participant(testParticipant(domain)),
         node(*node_participant, std::move(config), testEngine(), testLogger()),
         app_participant(testParticipant(domain)),
-        writer(*app_participant, node.config().topics.scene, "sngnn2d_realtime"),
-        maps(*app_participant, node.config().topics.costmap, reader_profile) {}
+        client(*app_participant, std::move(options), std::move(on_map)) {}
 
   // Both directions matched on both sides.
   bool matched() {
-    return writer.waitForMatch() && maps.waitForMatch() && waitUntil([&] {
+    return client.waitForNode(10s) && waitUntil([&] {
              const auto s = node.status();
              return s.matched_scene_writers > 0 && s.matched_map_readers > 0;
            });
@@ -36,8 +35,28 @@ struct Rig {
   comp::ParticipantPtr node_participant;
   comp::Component node;
   comp::ParticipantPtr app_participant;
-  SceneWriter writer;
-  MapReader maps;
+  comp::CostMapClient client;
+};
+
+// A client taking every robot's maps (a fleet driven from the test, scenes sent with publish()).
+comp::CostMapClientOptions fleetOptions(const std::string& reader_profile = "sngnn2d_realtime") {
+  return clientOptions("fleet", reader_profile, true);
+}
+
+// Maps seen by a client's callback, in arrival order.
+struct MapLog {
+  comp::CostMapClient::Callback callback() {
+    return [this](const Reply& r) {
+      std::lock_guard lock(mutex);
+      maps.push_back(r);
+    };
+  }
+  std::vector<Reply> all() const {
+    std::lock_guard lock(mutex);
+    return maps;
+  }
+  mutable std::mutex mutex;
+  std::vector<Reply> maps;
 };
 
 bool sameStamp(const builtin_interfaces::msg::dds_::Time_& a,
@@ -48,10 +67,11 @@ bool sameStamp(const builtin_interfaces::msg::dds_::Time_& a,
 TEST(Loopback, SceneInMapOutEqualsEngine) {
   Rig rig(kDomainBase + 0);
   ASSERT_TRUE(rig.matched());
-  auto scene = sceneMsg<comp::msg::KeyedScene_>(makeScene(), "robot_a", 7);
-  ASSERT_TRUE(rig.writer.write(scene));
-  auto map = rig.maps.waitFor([](const auto& m) { return m.sequence_number() == 7; });
-  ASSERT_TRUE(map.has_value()) << "no map arrived";
+  auto scene = sceneMsg<comp::msg::KeyedScene_>(makeScene(), "robot_a", 0);
+  const auto reply = rig.client.request(scene);
+  ASSERT_TRUE(reply.has_value()) << "no map arrived";
+  EXPECT_EQ(reply->sequence_number, 1u);
+  const auto& map = reply->message;
   EXPECT_EQ(map->robot_id().to_string(), "robot_a");
   EXPECT_TRUE(sameStamp(map->header().stamp(), scene.header().stamp()));
   EXPECT_EQ(map->header().frame_id(), "base_link");
@@ -64,11 +84,11 @@ TEST(Loopback, SceneInMapOutEqualsEngine) {
   EXPECT_FALSE(map->model().trained());
   EXPECT_GT(map->timing().inference_us(), 0.0);
   EXPECT_GE(map->timing().scene_age_us(), 0.0);
-  EXPECT_TRUE(matricesNear(comp::costFromMsg(*map), expectedCost(scene), 1e-6));
+  EXPECT_TRUE(matricesNear(reply->cost, expectedCost(scene), 1e-6));
 }
 
 TEST(Loopback, WorldFrameSceneIsMovedIntoTheRobotFrame) {
-  Rig rig(kDomainBase + 1);
+  Rig rig(kDomainBase + 1, testConfig(), clientOptions("robot_w"));
   ASSERT_TRUE(rig.matched());
   // The robot at (10, -3) facing +y of the world frame; the scene is given in world coordinates.
   const Scene robot_frame = makeScene(1);
@@ -96,45 +116,49 @@ TEST(Loopback, WorldFrameSceneIsMovedIntoTheRobotFrame) {
   scene.robot_pose().position().x(tx);
   scene.robot_pose().position().y(ty);
   scene.robot_pose().orientation(comp::quaternionFromYaw(yaw));
-  ASSERT_TRUE(rig.writer.write(scene));
-  auto map = rig.maps.waitFor([](const auto& m) { return m.robot_id().to_string() == "robot_w"; });
-  ASSERT_TRUE(map.has_value());
-  EXPECT_EQ(map->scene_frame_id(), "map");
-  EXPECT_DOUBLE_EQ(map->robot_pose().position().x(), tx);
+  const auto reply = rig.client.request(scene);
+  ASSERT_TRUE(reply.has_value());
+  EXPECT_EQ(reply->message->scene_frame_id(), "map");
+  EXPECT_DOUBLE_EQ(reply->message->robot_pose().position().x(), tx);
   const MapF expected = (1.0f - testEngine()->infer(robot_frame).array()).matrix();
   // Walls travel as float32 (geometry_msgs/Polygon): a few micrometres of difference.
-  EXPECT_TRUE(matricesNear(comp::costFromMsg(*map), expected, 1e-3));
+  EXPECT_TRUE(matricesNear(reply->cost, expected, 1e-3));
 }
 
 TEST(Loopback, ThreeRobotsInterleaved) {
   comp::ComponentConfig config = testConfig();
   config.threads = 2;
   config.qos.costmap_writer = "sngnn2d_reliable";  // every map of every robot arrives
-  Rig rig(kDomainBase + 2, config, "sngnn2d_reliable");
+  MapLog log;
+  Rig rig(kDomainBase + 2, config, fleetOptions("sngnn2d_reliable"), log.callback());
   ASSERT_TRUE(rig.matched());
   const std::vector<std::string> robots = {"r1", "r2", "r3"};
   constexpr std::uint32_t kRounds = 4;
   std::map<std::string, comp::msg::KeyedScene_> last;
+  std::map<std::string, std::vector<comp::msg::KeyedScene_>> sent;
   for (std::uint32_t round = 1; round <= kRounds; ++round) {
     for (std::size_t i = 0; i < robots.size(); ++i) {
       auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(static_cast<int>(i)), robots[i], round);
-      ASSERT_TRUE(rig.writer.write(m));
+      ASSERT_NO_THROW(rig.client.publish(m));
       last[robots[i]] = m;
+      sent[robots[i]].push_back(m);
     }
     std::this_thread::sleep_for(10ms);  // a scene rate, not a synchronisation
   }
   for (const auto& robot : robots) {
-    auto map = rig.maps.waitFor([&](const auto& m) {
-      return m.robot_id().to_string() == robot && m.sequence_number() == kRounds;
-    });
+    auto map = rig.client.waitFor(kRounds, 10s, robot);
     ASSERT_TRUE(map.has_value()) << "no final map for " << robot;
-    EXPECT_TRUE(sameStamp(map->header().stamp(), last[robot].header().stamp()));
-    EXPECT_TRUE(matricesNear(comp::costFromMsg(*map), expectedCost(last[robot]), 1e-6)) << robot;
+    EXPECT_EQ(map->sequence_number, kRounds);
+    EXPECT_TRUE(sameStamp(map->message->header().stamp(), last[robot].header().stamp()));
+    EXPECT_TRUE(matricesNear(map->cost, expectedCost(last[robot]), 1e-6)) << robot;
   }
-  // Every map carries the robot and stamp of a scene of that robot, never another's.
-  for (const auto& m : rig.maps.samples()) {
-    const auto id = m.robot_id().to_string();
-    ASSERT_TRUE(last.count(id)) << id;
+  // Every map carries the robot, number and stamp of a scene of that robot, never another's.
+  for (const auto& r : log.all()) {
+    ASSERT_TRUE(sent.count(r.robot_id)) << r.robot_id;
+    ASSERT_GE(r.sequence_number, 1u);
+    ASSERT_LE(r.sequence_number, kRounds);
+    const auto& scene = sent[r.robot_id][r.sequence_number - 1];
+    EXPECT_TRUE(sameStamp(r.message->header().stamp(), scene.header().stamp())) << r.robot_id;
   }
   EXPECT_EQ(rig.node.status().robots, 3u);
 }
@@ -142,15 +166,16 @@ TEST(Loopback, ThreeRobotsInterleaved) {
 TEST(Loopback, BurstYieldsTheNewestMapNotAQueue) {
   comp::ComponentConfig config = testConfig();
   config.qos.costmap_writer = "sngnn2d_reliable";  // what was published is what arrives
-  Rig rig(kDomainBase + 3, config, "sngnn2d_reliable");
+  MapLog log;
+  Rig rig(kDomainBase + 3, config, clientOptions("burst", "sngnn2d_reliable"), log.callback());
   ASSERT_TRUE(rig.matched());
   constexpr std::uint32_t kBurst = 100;
   for (std::uint32_t seq = 1; seq <= kBurst; ++seq) {
-    auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(static_cast<int>(seq % 5)), "burst", seq);
-    ASSERT_TRUE(rig.writer.write(m));
+    ASSERT_EQ(rig.client.send(makeScene(static_cast<int>(seq % 5))), seq);
   }
-  auto newest = rig.maps.waitFor([](const auto& m) { return m.sequence_number() == kBurst; });
+  auto newest = rig.client.waitFor(kBurst, 10s);
   ASSERT_TRUE(newest.has_value()) << "the newest scene was not answered";
+  EXPECT_EQ(newest->sequence_number, kBurst);
   // Let the node settle, then check the accounting: nothing is queued behind the newest map.
   ASSERT_TRUE(waitUntil([&] {
     const auto s = rig.node.status();
@@ -161,11 +186,11 @@ TEST(Loopback, BurstYieldsTheNewestMapNotAQueue) {
   EXPECT_GT(s.dropped_stale, 0u);
   EXPECT_EQ(s.rejected_invalid, 0u);
   // After the newest map, no older one arrives.
-  const auto all = rig.maps.samples();
+  const auto all = log.all();
   ASSERT_FALSE(all.empty());
-  EXPECT_EQ(all.back().sequence_number(), kBurst);
+  EXPECT_EQ(all.back().sequence_number, kBurst);
   for (std::size_t i = 1; i < all.size(); ++i) {
-    EXPECT_LT(all[i - 1].sequence_number(), all[i].sequence_number()) << "maps out of order";
+    EXPECT_LT(all[i - 1].sequence_number, all[i].sequence_number) << "maps out of order";
   }
 }
 
@@ -176,21 +201,21 @@ TEST(Loopback, LateJoinerWithLatchedProfileGetsTheLastMap) {
   auto node_participant = testParticipant(kDomainBase + 4);
   comp::Component node(*node_participant, config, testEngine(), testLogger());
   auto app = testParticipant(kDomainBase + 4);
-  std::optional<comp::msg::KeyedScene_> sent;
+  std::uint32_t sent = 0;
   {
-    SceneWriter writer(*app, config.topics.scene, "sngnn2d_realtime");
-    ASSERT_TRUE(writer.waitForMatch());
+    comp::CostMapClient first(*app, clientOptions("latched", "sngnn2d_latched"));
+    ASSERT_TRUE(first.waitForNode(10s));
     ASSERT_TRUE(waitUntil([&] { return node.status().matched_scene_writers > 0; }));
-    sent = sceneMsg<comp::msg::KeyedScene_>(makeScene(2), "latched", 3);
-    ASSERT_TRUE(writer.write(*sent));
+    sent = first.send(makeScene(2));
     ASSERT_TRUE(waitUntil([&] { return node.status().published == 1; }));
   }
-  // Only now does a reader exist.
-  MapReader late(*app, config.topics.costmap, "sngnn2d_latched");
-  auto map = late.waitFor([](const auto& m) { return m.sequence_number() == 3; });
+  // Only now does the second client's reader exist.
+  comp::CostMapClient late(*app, clientOptions("latched", "sngnn2d_latched"));
+  auto map = late.waitFor(sent, 10s);
   ASSERT_TRUE(map.has_value()) << "the late joiner did not get the last map";
-  EXPECT_EQ(map->robot_id().to_string(), "latched");
-  EXPECT_TRUE(matricesNear(comp::costFromMsg(*map), expectedCost(*sent), 1e-6));
+  EXPECT_EQ(map->sequence_number, sent);
+  EXPECT_EQ(map->robot_id, "latched");
+  EXPECT_TRUE(matricesNear(map->cost, expectedCost(makeScene(2)), 1e-6));
 }
 
 TEST(Loopback, IncompatibleReaderIsReported) {
@@ -199,8 +224,10 @@ TEST(Loopback, IncompatibleReaderIsReported) {
   comp::Component node(*node_participant, testConfig(), testEngine(), testLogger());
   auto app = testParticipant(kDomainBase + 5);
   StatusReader status(*app, node.config().topics.status, "sngnn2d_reliable");
-  // Reliable reader against the node's best-effort (real-time) map writer.
-  MapReader reliable(*app, node.config().topics.costmap, "sngnn2d_reliable");
+  // Reliable reader against the node's best-effort (real-time) map writer. The reader's own view
+  // of the mismatch (which policy) is not something CostMapClient reports: a plain reader.
+  TestReader<comp::KeyedCostMapPubSubType> reliable(*app, node.config().topics.costmap,
+                                                    "sngnn2d_reliable");
   ASSERT_TRUE(waitUntil([&] { return node.status().incompatible_qos > 0; }))
       << "the node did not notice the incompatible reader";
   ASSERT_TRUE(waitUntil([&] { return reliable.incompatible() > 0; }));
@@ -260,21 +287,21 @@ TEST(Loopback, BadInputIsRejectedAndTheNextSceneAnswered) {
   auto node_participant = testParticipant(kDomainBase + 6);
   comp::Component node(*node_participant, config, testEngine(), testLogger());
   auto app = testParticipant(kDomainBase + 6);
-  SceneWriter writer(*app, node.config().topics.scene, "sngnn2d_reliable");
-  MapReader maps(*app, node.config().topics.costmap, "sngnn2d_reliable");
+  comp::CostMapClientOptions options = clientOptions("bad", "sngnn2d_reliable");
+  options.scene_writer_profile = "sngnn2d_reliable";
+  comp::CostMapClient client(*app, options);
   StatusReader status(*app, node.config().topics.status, "sngnn2d_reliable");
-  ASSERT_TRUE(writer.waitForMatch() && maps.waitForMatch() && status.waitForMatch());
+  ASSERT_TRUE(client.waitForNode(10s) && status.waitForMatch());
   ASSERT_TRUE(waitUntil([&] {
     const auto s = node.status();
     return s.matched_scene_writers > 0 && s.matched_map_readers > 0;
   }));
 
-  std::uint32_t seq = 0;
   for (std::size_t k = 0; k < cases.size(); ++k) {
     SCOPED_TRACE(cases[k].name);
-    auto bad = sceneMsg<comp::msg::KeyedScene_>(makeScene(), "bad", ++seq);
+    auto bad = sceneMsg<comp::msg::KeyedScene_>(makeScene(), "bad", 0);
     cases[k].spoil(bad);
-    ASSERT_TRUE(writer.write(bad));
+    ASSERT_NO_THROW(client.send(bad));
     ASSERT_TRUE(waitUntil([&] { return node.status().rejected_invalid == k + 1; }))
         << "not rejected";
     const auto s = node.status();
@@ -285,27 +312,27 @@ TEST(Loopback, BadInputIsRejectedAndTheNextSceneAnswered) {
     ASSERT_TRUE(wire.has_value());
     EXPECT_EQ(wire->last_error(), s.last_error);
 
-    auto good = sceneMsg<comp::msg::KeyedScene_>(makeScene(), "bad", ++seq);
-    ASSERT_TRUE(writer.write(good));
-    const auto map = maps.waitFor([&](const auto& m) { return m.sequence_number() == seq; });
+    const auto map = client.request(makeScene());
     ASSERT_TRUE(map.has_value()) << "the valid scene after it was not answered";
-    EXPECT_TRUE(matricesNear(comp::costFromMsg(*map), expectedCost(good), 1e-6));
+    EXPECT_TRUE(matricesNear(map->cost, expectedCost(makeScene()), 1e-6));
   }
 }
 
 TEST(Loopback, ExpiredScenesAreDroppedAndCounted) {
   comp::ComponentConfig config = testConfig();
   config.scene_expiry_s = 0.5;
-  Rig rig(kDomainBase + 7, config);
+  Rig rig(kDomainBase + 7, config, clientOptions("old"));
   ASSERT_TRUE(rig.matched());
-  auto old = sceneMsg<comp::msg::KeyedScene_>(makeScene(), "old", 1);
+  auto old = sceneMsg<comp::msg::KeyedScene_>(makeScene(), "old", 0);
   old.header().stamp().sec(old.header().stamp().sec() - 10);
-  ASSERT_TRUE(rig.writer.write(old));
+  EXPECT_EQ(rig.client.send(old), 1u);  // a stamp of the caller's is kept
   ASSERT_TRUE(waitUntil([&] { return rig.node.status().dropped_expired == 1; }));
-  auto fresh = sceneMsg<comp::msg::KeyedScene_>(makeScene(), "old", 2);
-  ASSERT_TRUE(rig.writer.write(fresh));
-  ASSERT_TRUE(rig.maps.waitFor([](const auto& m) { return m.sequence_number() == 2; }).has_value());
-  EXPECT_EQ(rig.node.status().published, 1u);
+  const auto fresh = rig.client.request(makeScene());
+  ASSERT_TRUE(fresh.has_value());
+  EXPECT_EQ(fresh->sequence_number, 2u);
+  // The node counts a map after writing it: it may arrive here first.
+  EXPECT_TRUE(waitUntil([&] { return rig.node.status().published == 1u; }))
+      << rig.node.status().published;
 }
 
 TEST(Loopback, Ros2NamespaceServesOccupancyGridAndRawCostMap) {
@@ -356,19 +383,18 @@ std::string robotId(const char* prefix, int i) {
 TEST(Loopback, MoreRobotsThanFastDdsDefaultInstanceLimitAreAllAnswered) {
   comp::ComponentConfig config = testConfig();
   config.qos.costmap_writer = "sngnn2d_reliable";
-  Rig rig(kDomainBase + 10, config, "sngnn2d_reliable");
+  Rig rig(kDomainBase + 10, config, fleetOptions("sngnn2d_reliable"));
   ASSERT_TRUE(rig.matched());
   constexpr int kRobots = 24;
   auto robotName = [](int i) { return robotId("m", i); };
   for (int i = 0; i < kRobots; ++i) {
     auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(i % 3), robotName(i), 1);
-    ASSERT_TRUE(rig.writer.write(m)) << "the test's writer refused robot " << i;
+    ASSERT_NO_THROW(rig.client.publish(m)) << "the test's writer refused robot " << i;
     std::this_thread::sleep_for(5ms);  // a scene rate, not a synchronisation
   }
   for (int i = 0; i < kRobots; ++i) {
     const std::string robot = robotName(i);
-    auto map = rig.maps.waitFor([&](const auto& m) { return m.robot_id().to_string() == robot; });
-    EXPECT_TRUE(map.has_value()) << "no map for " << robot;
+    EXPECT_TRUE(rig.client.waitFor(1, 10s, robot).has_value()) << "no map for " << robot;
   }
   EXPECT_EQ(rig.node.status().write_failed, 0u);
 }
@@ -379,15 +405,17 @@ TEST(Loopback, RobotsBeyondMaxRobotsTakeTheSlotsOfIdleOnes) {
   comp::ComponentConfig config = testConfig();
   config.max_robots = 3;
   config.qos.costmap_writer = "sngnn2d_reliable";
-  Rig rig(kDomainBase + 11, config, "sngnn2d_reliable");
+  Rig rig(kDomainBase + 11, config, fleetOptions("sngnn2d_reliable"));
   ASSERT_TRUE(rig.matched());
   for (int i = 0; i < 14; ++i) {  // beyond Fast DDS's default 10 instances too
     const std::string robot = robotId("e", i);
-    auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(i % 3), robot, 1);
-    ASSERT_TRUE(rig.writer.write(m));
-    auto map = rig.maps.waitFor([&](const auto& m) { return m.robot_id().to_string() == robot; });
-    ASSERT_TRUE(map.has_value()) << "no map for " << robot;
+    ASSERT_NO_THROW(
+        rig.client.publish(sceneMsg<comp::msg::KeyedScene_>(makeScene(i % 3), robot, 1)));
+    ASSERT_TRUE(rig.client.waitFor(1, 10s, robot).has_value()) << "no map for " << robot;
   }
+  // The node counts a map after writing it: it may arrive here first.
+  ASSERT_TRUE(waitUntil([&] { return rig.node.status().published == 14u; }))
+      << rig.node.status().published;
   const auto status = rig.node.status();
   EXPECT_LE(status.robots, 3u);
   EXPECT_EQ(status.rejected_invalid, 0u);
@@ -402,26 +430,25 @@ TEST(Loopback, RobotIdsBeyondMaxRobotIdsAreCountedAndKnownRobotsStillServed) {
   config.max_robots = 2;
   config.max_robot_ids = 3;
   config.qos.costmap_writer = "sngnn2d_reliable";
-  Rig rig(kDomainBase + 12, config, "sngnn2d_reliable");
+  Rig rig(kDomainBase + 12, config, fleetOptions("sngnn2d_reliable"));
   ASSERT_TRUE(rig.matched());
   auto send = [&](const std::string& robot, std::uint32_t seq) {
-    auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(0), robot, seq);
-    return rig.writer.write(m);
+    rig.client.publish(sceneMsg<comp::msg::KeyedScene_>(makeScene(0), robot, seq));
   };
   auto mapOf = [&](const std::string& robot, std::uint32_t seq) {
-    return rig.maps.waitFor([&](const auto& m) {
-      return m.robot_id().to_string() == robot && m.sequence_number() == seq;
-    });
+    return rig.client.waitFor(seq, 10s, robot);
   };
   for (const char* robot : {"a", "b", "c"}) {
-    ASSERT_TRUE(send(robot, 1));
+    ASSERT_NO_THROW(send(robot, 1));
     ASSERT_TRUE(mapOf(robot, 1).has_value()) << robot;
   }
-  ASSERT_TRUE(send("d", 1));  // a fourth id: the node's writer has no instance for it
+  ASSERT_NO_THROW(send("d", 1));  // a fourth id: the node's writer has no instance for it
   EXPECT_TRUE(waitUntil([&] { return rig.node.status().write_failed == 1; }));
-  ASSERT_TRUE(send("a", 2));  // a known robot is still answered
+  ASSERT_NO_THROW(send("a", 2));  // a known robot is still answered
   EXPECT_TRUE(mapOf("a", 2).has_value());
-  EXPECT_EQ(rig.node.status().published, 4u);
+  // The node counts a map after writing it: it may arrive here first.
+  EXPECT_TRUE(waitUntil([&] { return rig.node.status().published == 4u; }))
+      << rig.node.status().published;
 }
 
 // Two nodes on the same topics with exclusive ownership (hot standby): a reader with the exclusive
@@ -446,40 +473,37 @@ TEST(Loopback, ExclusiveOwnershipTakesMapsFromTheStrongestNodeAndFailsOver) {
   auto strong = std::make_unique<comp::Component>(*strong_participant, nodeConfig(20),
                                                   engineNamed("strong"), testLogger());
   auto app = testParticipant(domain);
-  SceneWriter writer(*app, weak.config().topics.scene, "sngnn2d_realtime");
-  MapReader maps(*app, weak.config().topics.costmap, "sngnn2d_realtime_exclusive");
-  ASSERT_TRUE(writer.waitForMatch());
-  ASSERT_TRUE(waitUntil([&] { return maps.matched() == 2; })) << "both map writers must match";
+  comp::CostMapClientOptions options = clientOptions("owned", "sngnn2d_realtime_exclusive");
+  options.reply_timeout_s = 0.2;
+  options.attempts = 50;
+  MapLog log;
+  comp::CostMapClient client(*app, options, log.callback());
+  ASSERT_TRUE(client.waitForNode(10s));
+  ASSERT_TRUE(waitUntil([&] { return client.matchedMapWriters() == 2; }))
+      << "both map writers must match";
 
-  std::uint32_t seq = 0;
-  // Sends scenes until a map of `seq` arrives, and returns the name of the model that made it.
+  // Sends the scene until a map of it arrives, and returns the name of the model that made it.
   auto answerer = [&]() -> std::string {
-    for (int attempt = 0; attempt < 50; ++attempt) {
-      auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(0), "owned", ++seq);
-      if (!writer.write(m)) return "write failed";
-      const std::uint32_t want = seq;
-      auto map = maps.waitFor([&](const auto& x) { return x.sequence_number() == want; }, 200ms);
-      if (map) return map->model().name();
-    }
-    return "no map";
+    const auto map = client.request(makeScene(0));
+    return map ? map->message->model().name() : "no map";
   };
   // Ownership of an instance goes to the strongest writer that has written it: the very first map
   // of a robot may come from the weaker node if its map arrives first. Once the strong node has
   // written the robot's instance, every map is the strong node's.
   std::string first;
   ASSERT_TRUE(waitUntil([&] { return (first = answerer()) == "strong"; }, 20s)) << first;
-  const std::size_t owned_from = maps.samples().size();
+  const std::size_t owned_from = log.all().size();
   for (int k = 0; k < 5; ++k) EXPECT_EQ(answerer(), "strong");
-  const auto owned = maps.samples();
+  const auto owned = log.all();
   const std::size_t before = owned.size();
   for (std::size_t i = owned_from; i < owned.size(); ++i) {
-    EXPECT_EQ(owned[i].model().name(), "strong") << "map " << i;
+    EXPECT_EQ(owned[i].message->model().name(), "strong") << "map " << i;
   }
   strong->stop();  // its writer leaves: ownership passes to the weaker node
   strong.reset();
   std::string name;
   ASSERT_TRUE(waitUntil([&] { return (name = answerer()) == "weak"; }, 20s)) << name;
-  EXPECT_GT(maps.samples().size(), before);
+  EXPECT_GT(log.all().size(), before);
 }
 
 // One robot is one instance whatever the other robots' id lengths (the generated key hash kept
@@ -489,25 +513,23 @@ TEST(Loopback, RobotIdsOfDifferentLengthsAreOneInstanceEach) {
   config.max_robots = 2;
   config.max_robot_ids = 2;  // room for exactly the two robots
   config.qos.costmap_writer = "sngnn2d_reliable";
-  Rig rig(kDomainBase + 14, config, "sngnn2d_reliable");
+  Rig rig(kDomainBase + 14, config, fleetOptions("sngnn2d_reliable"));
   ASSERT_TRUE(rig.matched());
   // "a" first while nothing longer was hashed, then after "robot_long1": the generated hash of the
   // second "a" carried "robot_long1"'s tail.
   for (std::uint32_t seq = 1; seq <= 5; ++seq) {
     for (const char* robot : {"a", "robot_long1"}) {
-      auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(0), robot, seq);
-      ASSERT_TRUE(rig.writer.write(m));
-      const std::string id = robot;
-      ASSERT_TRUE(rig.maps
-                      .waitFor([&](const auto& x) {
-                        return x.robot_id().to_string() == id && x.sequence_number() == seq;
-                      })
-                      .has_value())
-          << id << " #" << seq;
+      ASSERT_NO_THROW(
+          rig.client.publish(sceneMsg<comp::msg::KeyedScene_>(makeScene(0), robot, seq)));
+      const auto map = rig.client.waitFor(seq, 10s, robot);
+      ASSERT_TRUE(map.has_value()) << robot << " #" << seq;
+      EXPECT_EQ(map->sequence_number, seq);
     }
   }
   EXPECT_EQ(rig.node.status().write_failed, 0u);
-  EXPECT_EQ(rig.node.status().published, 10u);
+  // The node counts a map after writing it: it may arrive here first.
+  EXPECT_TRUE(waitUntil([&] { return rig.node.status().published == 10u; }))
+      << rig.node.status().published;
 }
 
 }  // namespace

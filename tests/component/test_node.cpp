@@ -69,18 +69,16 @@ TEST(Node, AnswersAcrossProcessesAndStopsCleanlyOnSigterm) {
   Process node({"--model", testModelPath().string(), "--config", yaml.string(), "--domain",
                 std::to_string(domain), "--ros2-namespace", "robot1"});
   auto app = testParticipant(domain);
-  TestWriter<comp::KeyedScenePubSubType> writer(*app, "sngnn2d/scene", "sngnn2d_realtime");
-  TestReader<comp::KeyedCostMapPubSubType> maps(*app, "sngnn2d/costmap", "sngnn2d_realtime");
+  comp::CostMapClient client(*app, clientOptions("proc"));
   TestReader<comp::msg::Status_PubSubType> status(*app, "sngnn2d/status", "sngnn2d_reliable");
-  ASSERT_TRUE(writer.waitForMatch() && maps.waitForMatch()) << node.output();
+  ASSERT_TRUE(client.waitForNode(10s)) << node.output();
   // The node's reader knows our writer once its Status says so.
   ASSERT_TRUE(status.waitFor([](const auto& s) { return s.matched_scene_writers() > 0; }))
       << node.output();
-  auto scene = sceneMsg<comp::msg::KeyedScene_>(makeScene(), "proc", 1);
-  ASSERT_TRUE(writer.write(scene));
-  auto map = maps.waitFor([](const auto& m) { return m.sequence_number() == 1; });
+  const auto map = client.request(makeScene());
   ASSERT_TRUE(map.has_value()) << node.output();
-  EXPECT_TRUE(matricesNear(comp::costFromMsg(*map), expectedCost(scene), 1e-6));
+  EXPECT_EQ(map->sequence_number, 1u);
+  EXPECT_TRUE(matricesNear(map->cost, expectedCost(makeScene()), 1e-6));
   node.signal(SIGTERM);
   EXPECT_EQ(node.wait(), 0) << node.output();
   fs::remove(yaml);

@@ -3,17 +3,20 @@
 //
 // It starts a real sngnn2d_node child process, publishes KeyedScene_ samples for N robots at R Hz
 // each for D seconds from its own participant, a fraction F of them invalid (of several kinds,
-// soak_scenes.hpp), reads every KeyedCostMap_ and the node's Status_, samples the node's memory
-// once a second, stops the node with SIGTERM, prints a report and exits
+// soak_scenes.hpp), reads every KeyedCostMap_ (one component::CostMapClient taking every robot's
+// maps) and the node's Status_, samples the node's memory once a second, stops the node with
+// SIGTERM, prints a report and exits (sngnn2d/base/exit_codes.hpp)
 //   0  every promise held (warnings may have been printed),
 //   1  a promise was broken (each one is listed under "FAILED"),
 //   2  bad arguments, or the soak could not be set up (no scenes, DDS refused an entity, ...).
+//
+// main() runs the steps in order: options, scenes, node, endpoints, match, load (with the memory
+// sampler), drain, stop, promises, report.
 #include <CLI/CLI.hpp>
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <filesystem>
@@ -24,17 +27,20 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <regex>
 #include <sstream>
 #include <thread>
 #include <unordered_map>
 
 #include "node_process.hpp"
+#include "sngnn2d/base/exit_codes.hpp"
+#include "sngnn2d/base/rng.hpp"
 #include "sngnn2d/component/config.hpp"
+#include "sngnn2d/component/costmap_client.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
 #include "sngnn2d/component/messages.hpp"
 #include "sngnn2d/component/qos.hpp"
+#include "sngnn2d/errors.hpp"
 #include "sngnn2d/socnav1.hpp"
 #include "sngnn2d/types.hpp"
 #include "sngnn2d/validate.hpp"
@@ -51,9 +57,9 @@ using json = nlohmann::json;
 using namespace std::chrono_literals;
 using SteadyClock = std::chrono::steady_clock;
 
-constexpr int kExitPass = 0;
-constexpr int kExitBroken = 1;
-constexpr int kExitSetup = 2;
+constexpr int kExitPass = sngnn2d::kExitOk;
+constexpr int kExitBroken = sngnn2d::kExitSomeFailed;  // a promise broken
+constexpr int kExitSetup = sngnn2d::kExitUsage;        // bad arguments, or no soak set up
 
 std::atomic<bool> g_interrupted{false};
 void onSignal(int) {
@@ -113,11 +119,12 @@ struct MapAnomalies {
   std::uint64_t stamp_mismatch = 0;     // stamp differs from the scene's with that sequence
   std::uint64_t duplicate = 0;          // a second map for one scene
   std::uint64_t out_of_order = 0;       // older than a map already received for the robot
-  std::uint64_t bad_values = 0;         // not 73 x 73, or a cost outside [0, 1]
+  std::uint64_t bad_values = 0;         // a cost outside [0, 1] (not 73 x 73: malformed below)
+  std::uint64_t malformed = 0;          // not 73 x 73 (counted, and dropped, by the client)
   std::vector<std::string> examples;    // the first few, for the report
   std::uint64_t total() const {
     return unknown_robot + unknown_sequence + for_invalid_scene + stamp_mismatch + duplicate +
-           out_of_order + bad_values;
+           out_of_order + bad_values + malformed;
   }
 };
 
@@ -142,9 +149,7 @@ class Ledger {
     const std::string robot = m.robot_id().to_string();
     const std::uint32_t seq = m.sequence_number();
     const std::int64_t stamp = stampNs(m.header().stamp());
-    bool values_ok = m.info().width() == static_cast<std::uint32_t>(sngnn2d::kMapSize) &&
-                     m.info().height() == static_cast<std::uint32_t>(sngnn2d::kMapSize) &&
-                     m.cost().size() == static_cast<std::size_t>(sngnn2d::kMapCells);
+    bool values_ok = true;  // the size is checked by the client (MapAnomalies::malformed)
     for (float c : m.cost()) values_ok = values_ok && c >= 0.0f && c <= 1.0f;  // false for NaN
     std::lock_guard lock(mutex_);
     ++maps_;
@@ -171,9 +176,15 @@ class Ledger {
     std::lock_guard lock(mutex_);
     return maps_;
   }
-  MapAnomalies anomalies() const {
+  /// The anomalies; `malformed`: the maps the client dropped for their size.
+  MapAnomalies anomalies(std::uint64_t malformed) const {
     std::lock_guard lock(mutex_);
-    return anomalies_;
+    MapAnomalies a = anomalies_;
+    a.malformed = malformed;
+    if (malformed > 0 && a.examples.size() < 10) {
+      a.examples.push_back(std::to_string(malformed) + " map(s) not 73 x 73");
+    }
+    return a;
   }
   /// Latencies [us] of maps that arrived at or after `from_ns` (wall clock).
   std::vector<double> latencies(std::int64_t from_ns = 0) const {
@@ -207,27 +218,7 @@ class Ledger {
   std::vector<std::int64_t> latency_at_ns_;
 };
 
-// ---- DDS listeners -----------------------------------------------------------------------------
-
-class MapListener : public fdds::DataReaderListener {
- public:
-  explicit MapListener(Ledger& ledger) : ledger_(ledger) {}
-  void on_data_available(fdds::DataReader* reader) override {
-    comp::msg::KeyedCostMap_ m;
-    fdds::SampleInfo info;
-    while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) ledger_.onMap(m, nowNs());
-    }
-  }
-  void on_subscription_matched(fdds::DataReader*,
-                               const fdds::SubscriptionMatchedStatus& s) override {
-    matched = s.current_count;
-  }
-  std::atomic<int> matched{0};
-
- private:
-  Ledger& ledger_;
-};
+// ---- DDS endpoints -----------------------------------------------------------------------------
 
 class StatusListener : public fdds::DataReaderListener {
  public:
@@ -259,14 +250,6 @@ class StatusListener : public fdds::DataReaderListener {
   mutable std::mutex mutex_;
   std::optional<comp::msg::Status_> last_;
   std::uint64_t count_ = 0;
-};
-
-class WriterMatch : public fdds::DataWriterListener {
- public:
-  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
-    matched = s.current_count;
-  }
-  std::atomic<int> matched{0};
 };
 
 // Polls `done` until it holds, `timeout` passes or (when `interruptible`) Ctrl-C is pressed.
@@ -322,10 +305,10 @@ std::optional<std::array<std::uint64_t, 5>> finalCountsFromLog(const std::string
   return found;
 }
 
-}  // namespace
+// ---- the steps of main() -----------------------------------------------------------------------
 
-int main(int argc, char** argv) {
-  Options o;
+/// Parses the flags into `o`; an exit code when the program must end here (--help, bad flags).
+std::optional<int> parseOptions(int argc, char** argv, Options& o) {
   CLI::App app{
       "soak_node: runs sngnn2d_node under a steady load of N robots at R Hz for D seconds, with "
       "invalid scenes mixed in, and checks its promises (tests/soak/README.md)"};
@@ -389,13 +372,13 @@ int main(int argc, char** argv) {
     std::cerr << "soak_node: --warmup " << o.warmup_s << " s must be below half of --duration\n";
     return kExitSetup;
   }
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
-  std::signal(SIGPIPE, SIG_IGN);
+  return std::nullopt;
+}
 
-  const sngnn2d::SceneLimits limits = comp::ComponentConfig{}.limits;  // the node's defaults
-
-  // Valid scenes, as messages (robot frame, identity pose).
+/// Valid scenes as messages (robot frame, identity pose) from the SocNav1 file; empty on failure
+/// (the reason printed).
+std::vector<comp::msg::KeyedScene_> loadScenes(const Options& o,
+                                               const sngnn2d::SceneLimits& limits) {
   std::vector<comp::msg::KeyedScene_> base;
   try {
     for (auto& record : sngnn2d::readSocNav1File(o.scenes)) {
@@ -416,187 +399,193 @@ int main(int argc, char** argv) {
     }
   } catch (const std::exception& e) {
     std::cerr << "soak_node: " << e.what() << '\n';
-    return kExitSetup;
+    return {};
   }
-  if (base.empty()) {
-    std::cerr << "soak_node: no valid scene in " << o.scenes << '\n';
-    return kExitSetup;
-  }
+  if (base.empty()) std::cerr << "soak_node: no valid scene in " << o.scenes << '\n';
+  return base;
+}
 
-  const fs::path tmp = fs::temp_directory_path() / ("sngnn2d_soak_" + std::to_string(::getpid()));
-  fs::create_directories(tmp);
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-    }
-  } cleanup{tmp};
+/// The node's flags: its YAML (written to `tmp`), domain, QoS file, threads, expiry.
+std::vector<std::string> nodeArgs(const Options& o, const fs::path& tmp) {
   const fs::path yaml = tmp / "node.yaml";
   std::ofstream(yaml) << "qos: {participant: " << o.profile << "}\n"
                       << "status_period_s: 0.5\nlog_level: info\n";
-  std::vector<std::string> node_args = {"--model",   o.model,
-                                        "--config",  yaml.string(),
-                                        "--domain",  std::to_string(o.domain),
-                                        "--qos",     o.qos,
-                                        "--threads", std::to_string(o.node_threads)};
+  std::vector<std::string> args = {"--model",   o.model,
+                                   "--config",  yaml.string(),
+                                   "--domain",  std::to_string(o.domain),
+                                   "--qos",     o.qos,
+                                   "--threads", std::to_string(o.node_threads)};
   if (o.node_expiry_s >= 0) {
-    node_args.push_back("--expiry");
-    node_args.push_back(std::to_string(o.node_expiry_s));
+    args.push_back("--expiry");
+    args.push_back(std::to_string(o.node_expiry_s));
   }
-  const fs::path node_log = o.node_log.empty() ? tmp / "node.log" : fs::path(o.node_log);
+  return args;
+}
 
-  std::cout << "soak_node: " << o.robots << " robot(s) x " << o.rate_hz << " Hz for "
-            << o.duration_s << " s, invalid fraction " << o.invalid_fraction << ", domain "
-            << o.domain << ", model " << o.model << std::endl;
-
-  Verdict verdict;
-  soak::NodeProcess node(o.node_exe, node_args, node_log);
-  const auto ready = waitUntil(
-      [&] { return node.output().find("ready on domain") != std::string::npos || node.poll(); },
-      30s);
-  if (!ready || node.poll()) {
-    std::cerr << "soak_node: the node did not start ("
-              << (node.poll() ? node.poll()->str() : std::string("no 'ready' line in 30 s"))
-              << "); its output:\n"
-              << node.tail(30);
-    return kExitBroken;
-  }
-
-  std::vector<std::string> robot_ids;
-  for (int r = 0; r < o.robots; ++r) {
+/// "soak_r00", "soak_r01", ...
+std::vector<std::string> robotIds(int robots) {
+  std::vector<std::string> ids;
+  for (int r = 0; r < robots; ++r) {
     std::ostringstream id;
     id << "soak_r" << std::setw(2) << std::setfill('0') << r;
-    robot_ids.push_back(id.str());
+    ids.push_back(id.str());
   }
-  Ledger ledger(robot_ids);
-  MapListener map_listener(ledger);
-  StatusListener status_listener;
-  WriterMatch writer_match;
+  return ids;
+}
 
-  // Entities: declared so that children are destroyed before their parents.
-  comp::ParticipantPtr participant;
-  comp::PublisherPtr publisher;
-  comp::SubscriberPtr subscriber;
-  comp::TopicPtr scene_topic, map_topic, status_topic;
-  comp::WriterPtr writer;
-  comp::ReaderPtr map_reader, status_reader;
-  try {
+/// The soak's DDS side: one CostMapClient for the whole fleet (scenes out with publish(), every
+/// robot's maps into the ledger) and a Status reader. Declared so that children go before their
+/// parents; stop() removes the endpoints (no callback runs after it).
+struct Endpoints {
+  Endpoints(const Options& o, Ledger& ledger) {
     comp::loadQosFile(o.qos);
     participant = comp::makeParticipant(o.domain, o.profile);
-    comp::registerType(*participant, fdds::TypeSupport(new comp::KeyedScenePubSubType()));
-    comp::registerType(*participant, fdds::TypeSupport(new comp::KeyedCostMapPubSubType()));
-    comp::registerType(*participant, fdds::TypeSupport(new comp::msg::Status_PubSubType()));
-    publisher = comp::makePublisher(*participant);
-    subscriber = comp::makeSubscriber(*participant);
-    scene_topic = comp::makeTopic(*participant, "sngnn2d/scene", comp::kKeyedSceneTypeName);
-    map_topic = comp::makeTopic(*participant, "sngnn2d/costmap", comp::kKeyedCostMapTypeName);
-    status_topic = comp::makeTopic(*participant, "sngnn2d/status", comp::kStatusTypeName);
     // The node's defaults: real-time scenes and maps, reliable status.
-    fdds::DataWriterQos wq;
-    fdds::DataReaderQos mq, sq;
-    if (publisher->get_datawriter_qos_from_profile("sngnn2d_realtime", wq) !=
-            ReturnCode_t::RETCODE_OK ||
-        subscriber->get_datareader_qos_from_profile("sngnn2d_realtime", mq) !=
-            ReturnCode_t::RETCODE_OK ||
-        subscriber->get_datareader_qos_from_profile("sngnn2d_reliable", sq) !=
-            ReturnCode_t::RETCODE_OK) {
-      std::cerr << "soak_node: profiles sngnn2d_realtime / sngnn2d_reliable not in " << o.qos
-                << '\n';
-      return kExitSetup;
+    comp::CostMapClientOptions co;
+    co.robot_id = "soak";  // not a robot of the load: every scene goes out with publish()
+    co.all_robots = true;
+    // Keyed endpoints hold one instance per robot id. Twice as many as robot ids: fastddsgen
+    // 2.3's getKey left the bytes of a longer key in the 16-byte key hash, so the empty robot_id
+    // of the invalid scenes could become one instance per robot id written before it.
+    co.max_robot_ids = 2 * o.robots + 1;
+    client = std::make_unique<comp::CostMapClient>(
+        *participant, co,
+        [&ledger](const comp::CostMapReply& r) { ledger.onMap(*r.message, nowNs()); });
+    comp::registerType(*participant, fdds::TypeSupport(new comp::msg::Status_PubSubType()));
+    subscriber = comp::makeSubscriber(*participant);
+    status_topic = comp::makeTopic(*participant, "sngnn2d/status", comp::kStatusTypeName);
+    fdds::DataReaderQos sq;
+    if (subscriber->get_datareader_qos_from_profile("sngnn2d_reliable", sq) !=
+        ReturnCode_t::RETCODE_OK) {
+      throw sngnn2d::ConfigError("soak_node: profile sngnn2d_reliable not in " + o.qos);
     }
-    // Keyed endpoints hold one instance per robot id, whatever the profile's resource limits say
-    // (Fast DDS's default is 10 instances). Twice as many as robot ids: fastddsgen 2.3's getKey
-    // leaves the bytes of a longer key written before in the 16-byte key hash, so the empty
-    // robot_id of the invalid scenes becomes one instance per robot id written before it.
-    auto sizeForRobots = [&](auto& qos) {
-      auto& l = qos.resource_limits();
-      l.max_instances = 2 * o.robots + 1;
-      l.max_samples_per_instance = std::max(1, qos.history().depth);
-      l.max_samples = l.max_instances * l.max_samples_per_instance;
-      l.allocated_samples = std::min(l.allocated_samples, l.max_samples);
-    };
-    sizeForRobots(wq);
-    sizeForRobots(mq);
     status_reader = comp::makeReader(*subscriber, *status_topic, sq, &status_listener);
-    map_reader = comp::makeReader(*subscriber, *map_topic, mq, &map_listener);
-    writer = comp::makeWriter(*publisher, *scene_topic, wq, &writer_match);
-  } catch (const std::exception& e) {
-    std::cerr << "soak_node: " << e.what() << '\n';
-    return kExitSetup;
+  }
+  void stop() {
+    client.reset();
+    status_reader.reset();
   }
 
-  // Both directions matched on both sides: our endpoints see the node's, and the node's Status
-  // says its reader and writer see ours.
+  StatusListener status_listener;
+  comp::ParticipantPtr participant;
+  std::unique_ptr<comp::CostMapClient> client;
+  comp::SubscriberPtr subscriber;
+  comp::TopicPtr status_topic;
+  comp::ReaderPtr status_reader;
+};
+
+/// Both directions matched on both sides: our endpoints see the node's, and the node's Status
+/// says its reader and writer see ours. Prints why not and returns false otherwise.
+bool waitForMatch(Endpoints& e, soak::NodeProcess& node) {
   const bool matched = waitUntil(
       [&] {
         if (node.poll()) return true;
-        const auto s = status_listener.last();
-        return writer_match.matched > 0 && map_listener.matched > 0 &&
-               status_listener.matched > 0 && s && s->matched_scene_writers() > 0 &&
-               s->matched_map_readers() > 0;
+        const auto s = e.status_listener.last();
+        return e.client->waitForNode(0ms) && e.status_listener.matched > 0 && s &&
+               s->matched_scene_writers() > 0 && s->matched_map_readers() > 0;
       },
       30s);
   if (!matched || node.poll()) {
-    std::cerr << "soak_node: no match with the node in 30 s (writer " << writer_match.matched
-              << ", map reader " << map_listener.matched << ", status reader "
-              << status_listener.matched << ")"
+    std::cerr << "soak_node: no match with the node in 30 s (writer "
+              << e.client->matchedSceneReaders() << ", map reader " << e.client->matchedMapWriters()
+              << ", status reader " << e.status_listener.matched << ")"
               << (node.poll() ? ", node " + node.poll()->str() : std::string()) << "; its output:\n"
               << node.tail(30);
-    return kExitBroken;
+    return false;
   }
+  return true;
+}
 
-  // Memory sampler: once a second, and once before the first scene (idle).
-  std::mutex samples_mutex;
-  std::vector<soak::ProcSample> samples;
-  std::atomic<bool> sampling{true};
-  std::optional<soak::ExitStatus> died;  // set by the sampler when the node ends on its own
-  std::optional<soak::ProcSample> idle = soak::readProc(node.pid());
-  const auto t0 = SteadyClock::now();
-  std::thread sampler([&] {
+/// The node's memory once a second (and once before the first scene: idle), in a thread of its
+/// own from construction to stop(); notes when the node ends on its own.
+class MemorySampler {
+ public:
+  MemorySampler(soak::NodeProcess& node, SteadyClock::time_point t0)
+      : node_(node), idle_(soak::readProc(node.pid())), thread_([this, t0] { run(t0); }) {}
+  ~MemorySampler() { stop(); }
+
+  void stop() {
+    sampling_ = false;
+    if (thread_.joinable()) thread_.join();
+  }
+  bool nodeDied() const {
+    std::lock_guard lock(mutex_);
+    return died_.has_value();
+  }
+  std::optional<soak::ExitStatus> died() const {
+    std::lock_guard lock(mutex_);
+    return died_;
+  }
+  std::vector<soak::ProcSample> samples() const {
+    std::lock_guard lock(mutex_);
+    return samples_;
+  }
+  const std::optional<soak::ProcSample>& idle() const { return idle_; }
+
+ private:
+  void run(SteadyClock::time_point t0) {
     auto next = t0;
-    while (sampling) {
-      if (auto s = soak::readProc(node.pid())) {
+    while (sampling_) {
+      if (auto s = soak::readProc(node_.pid())) {
         s->t_s = std::chrono::duration<double>(SteadyClock::now() - t0).count();
-        std::lock_guard lock(samples_mutex);
-        samples.push_back(*s);
+        std::lock_guard lock(mutex_);
+        samples_.push_back(*s);
       }
-      if (auto e = node.poll()) {
-        std::lock_guard lock(samples_mutex);
-        died = e;
+      if (auto e = node_.poll()) {
+        std::lock_guard lock(mutex_);
+        died_ = e;
         return;
       }
       next += 1s;
-      while (sampling && SteadyClock::now() < next) std::this_thread::sleep_for(20ms);
+      while (sampling_ && SteadyClock::now() < next) std::this_thread::sleep_for(20ms);
     }
-  });
-  auto nodeDied = [&] {
-    std::lock_guard lock(samples_mutex);
-    return died.has_value();
-  };
+  }
 
-  // Publishing: every tick one scene per robot, stamped at its write.
-  std::mt19937_64 rng(o.seed);
-  std::bernoulli_distribution invalid_draw(o.invalid_fraction);
-  std::vector<std::uint32_t> seq(robot_ids.size(), 0);
-  std::uint64_t valid_sent = 0, invalid_sent = 0, write_failures = 0;
+  soak::NodeProcess& node_;
+  std::optional<soak::ProcSample> idle_;
+  mutable std::mutex mutex_;
+  std::vector<soak::ProcSample> samples_;
+  std::optional<soak::ExitStatus> died_;
+  std::atomic<bool> sampling_{true};
+  std::thread thread_;  // last: started once everything it uses exists
+};
+
+/// What the load step sent.
+struct Load {
+  std::uint64_t valid_sent = 0;
+  std::uint64_t invalid_sent = 0;
+  std::uint64_t write_failures = 0;
   std::map<std::string, std::uint64_t> invalid_by_kind;
+  double published_for_s = 0.0;
+  std::int64_t last_write_ns = 0;   // stamp of the last scene written
+  std::int64_t second_half_ns = 0;  // wall clock at half of the duration
+};
+
+/// Every tick one scene per robot, stamped at its write, until the duration ends, Ctrl-C or the
+/// node's death.
+Load publishLoad(const Options& o, const std::vector<comp::msg::KeyedScene_>& base,
+                 const std::vector<std::string>& robot_ids, const sngnn2d::SceneLimits& limits,
+                 comp::CostMapClient& client, Ledger& ledger, const MemorySampler& sampler,
+                 SteadyClock::time_point t0) {
+  Load load;
+  sngnn2d::Rng rng(o.seed);
+  std::vector<std::uint32_t> seq(robot_ids.size(), 0);
   std::size_t next_kind = 0;
   const auto period = std::chrono::duration_cast<SteadyClock::duration>(
       std::chrono::duration<double>(1.0 / o.rate_hz));
   const auto publish_end = t0 + std::chrono::duration_cast<SteadyClock::duration>(
                                     std::chrono::duration<double>(o.duration_s));
-  std::int64_t last_write_ns = 0;
-  const std::int64_t second_half_ns = nowNs() + static_cast<std::int64_t>(o.duration_s * 0.5e9);
+  load.second_half_ns = nowNs() + static_cast<std::int64_t>(o.duration_s * 0.5e9);
   std::uint64_t tick = 0;
-  for (auto next = t0; next < publish_end && !g_interrupted && !nodeDied(); next += period) {
+  for (auto next = t0; next < publish_end && !g_interrupted && !sampler.nodeDied();
+       next += period) {
     std::this_thread::sleep_until(next);
     for (std::size_t r = 0; r < robot_ids.size(); ++r) {
       comp::msg::KeyedScene_ m = base[(tick + r) % base.size()];
-      soak::jitter(m, rng);
+      soak::jitter(m, rng.engine());
       m.robot_id(robot_ids[r]);
       m.sequence_number(++seq[r]);
-      const bool invalid = invalid_draw(rng);
+      const bool invalid = rng.bernoulli(o.invalid_fraction);
       const char* kind_name = nullptr;
       if (invalid) {
         const soak::InvalidKind kind = soak::kInvalidKinds[next_kind++ % soak::kInvalidKindCount];
@@ -606,114 +595,116 @@ int main(int argc, char** argv) {
       m.header().stamp(comp::stampNow());
       const std::int64_t stamp = stampNs(m.header().stamp());
       ledger.record(r, seq[r], stamp, !invalid);
-      if (writer->write(&m)) {
-        ++(invalid ? invalid_sent : valid_sent);
-        if (kind_name) ++invalid_by_kind[kind_name];
-        last_write_ns = stamp;
-      } else {
-        ++write_failures;
+      try {
+        client.publish(m);
+        ++(invalid ? load.invalid_sent : load.valid_sent);
+        if (kind_name) ++load.invalid_by_kind[kind_name];
+        load.last_write_ns = stamp;
+      } catch (const comp::DdsError&) {
+        ++load.write_failures;
       }
     }
     ++tick;
   }
-  const double published_for_s = std::chrono::duration<double>(SteadyClock::now() - t0).count();
-  sampling = false;
-  sampler.join();
-  if (g_interrupted) verdict.warn("interrupted after " + fixed(published_for_s, 1) + " s");
+  load.published_for_s = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+  return load;
+}
 
-  // Drain: the node's counters balance and two Status samples newer than the last scene agree.
+/// The node's counters balance and two Status samples newer than the last scene agree (15 s at
+/// most); the last Status sample seen.
+std::optional<comp::msg::Status_> drainStatus(const StatusListener& status,
+                                              std::int64_t last_write_ns) {
   std::optional<comp::msg::Status_> final_status;
-  if (!nodeDied()) {
-    std::optional<comp::msg::Status_> previous;
-    waitUntil(
-        [&] {
-          const auto s = status_listener.last();
-          if (!s) return false;
-          const std::int64_t stamp = stampNs(s->header().stamp());
-          if (stamp <= last_write_ns) return false;
-          if (previous && stampNs(previous->header().stamp()) == stamp) return false;  // seen
-          final_status = s;
-          const bool balanced = s->received() == accountedFor(*s);
-          const bool stable = previous && previous->received() == s->received() &&
-                              previous->published() == s->published();
-          previous = s;
-          return balanced && stable;
-        },
-        15s, false);
-  }
-  std::this_thread::sleep_for(200ms);  // the last maps in flight (best effort, no ack to wait for)
+  std::optional<comp::msg::Status_> previous;
+  waitUntil(
+      [&] {
+        const auto s = status.last();
+        if (!s) return false;
+        const std::int64_t stamp = stampNs(s->header().stamp());
+        if (stamp <= last_write_ns) return false;
+        if (previous && stampNs(previous->header().stamp()) == stamp) return false;  // seen
+        final_status = s;
+        const bool balanced = s->received() == accountedFor(*s);
+        const bool stable = previous && previous->received() == s->received() &&
+                            previous->published() == s->published();
+        previous = s;
+        return balanced && stable;
+      },
+      15s, false);
+  return final_status;
+}
 
-  // Stop: SIGTERM, exit 0 expected.
-  std::optional<soak::ExitStatus> exit_status;
+/// Everything the promises and the report look at.
+struct Run {
+  // load
+  std::uint64_t sent = 0, valid_sent = 0, invalid_sent = 0, write_failures = 0;
+  std::map<std::string, std::uint64_t> invalid_by_kind;
+  double published_for_s = 0.0;
+  // node
+  std::optional<comp::msg::Status_> final_status;
+  std::uint64_t status_samples = 0;
   bool died_early = false;
-  {
-    std::lock_guard lock(samples_mutex);
-    died_early = died.has_value();
-    exit_status = died;
-  }
-  if (!died_early) {
-    node.signal(SIGTERM);
-    exit_status = node.wait(30s);
-  }
-  // Our endpoints go before the figures are read: no callback runs while we report.
-  writer.reset();
-  map_reader.reset();
-  status_reader.reset();
-
-  // ---- figures -------------------------------------------------------------------------------
-  const std::uint64_t sent = valid_sent + invalid_sent;
-  const std::uint64_t maps = ledger.maps();
-  const MapAnomalies anomalies = ledger.anomalies();
-  const std::vector<double> lat = ledger.latencies();
-  const std::vector<double> lat2 = ledger.latencies(second_half_ns);
-
+  std::optional<soak::ExitStatus> exit_status;
+  std::string node_output, node_log, node_tail;
+  // maps
+  std::uint64_t maps = 0;
+  MapAnomalies anomalies;
+  std::vector<double> lat, lat2;  // all, second half [us]
+  // memory
+  std::optional<soak::ProcSample> idle, rss_start, rss_end;
   std::vector<soak::ProcSample> proc;
-  {
-    std::lock_guard lock(samples_mutex);
-    proc = samples;
-  }
-  const double end_t = std::min(published_for_s, o.duration_s);
-  std::optional<soak::ProcSample> rss_start, rss_end;
   std::uint64_t rss_max = 0, rss_max_after_warmup = 0;
+  std::optional<double> slope;  // KiB/min over the second half
+  double slope_window_s = 0.0;
+  // set by checkPromises
+  std::uint64_t lost = 0;
+  double growth_kib = 0.0, growth_limit_kib = 0.0;
+};
+
+/// The RSS figures of the samples: start after the warm-up, end, maxima, second-half slope.
+void memoryFigures(const Options& o, Run& run) {
+  const double end_t = std::min(run.published_for_s, o.duration_s);
   std::vector<double> half_t, half_rss;
-  for (const auto& s : proc) {
-    rss_max = std::max(rss_max, s.vm_rss_kib);
+  for (const auto& s : run.proc) {
+    run.rss_max = std::max(run.rss_max, s.vm_rss_kib);
     if (s.t_s >= o.warmup_s) {
-      if (!rss_start) rss_start = s;
-      rss_max_after_warmup = std::max(rss_max_after_warmup, s.vm_rss_kib);
+      if (!run.rss_start) run.rss_start = s;
+      run.rss_max_after_warmup = std::max(run.rss_max_after_warmup, s.vm_rss_kib);
     }
-    if (s.t_s <= end_t + 0.5) rss_end = s;
+    if (s.t_s <= end_t + 0.5) run.rss_end = s;
     if (s.t_s >= end_t / 2 && s.t_s <= end_t + 0.5) {
       half_t.push_back(s.t_s / 60.0);
       half_rss.push_back(static_cast<double>(s.vm_rss_kib));
     }
   }
-  const std::optional<double> slope = soak::leastSquaresSlope(half_t, half_rss);  // KiB/min
-  const double slope_window_s = half_t.empty() ? 0.0 : (half_t.back() - half_t.front()) * 60.0;
+  run.slope = soak::leastSquaresSlope(half_t, half_rss);
+  run.slope_window_s = half_t.empty() ? 0.0 : (half_t.back() - half_t.front()) * 60.0;
+}
 
-  // ---- promises ------------------------------------------------------------------------------
-  if (died_early) {
-    verdict.fail("the node ended during the soak: " + exit_status->str());
-  } else if (!exit_status) {
+/// Every promise of README.md, checked against the run: failures and warnings into `verdict`.
+void checkPromises(const Options& o, Run& run, Verdict& verdict) {
+  if (run.died_early) {
+    verdict.fail("the node ended during the soak: " + run.exit_status->str());
+  } else if (!run.exit_status) {
     verdict.fail("the node did not exit within 30 s of SIGTERM");
-  } else if (exit_status->signalled || exit_status->code != 0) {
-    verdict.fail("the node's exit after SIGTERM: " + exit_status->str() + ", expected exit code 0");
+  } else if (run.exit_status->signalled || run.exit_status->code != 0) {
+    verdict.fail("the node's exit after SIGTERM: " + run.exit_status->str() +
+                 ", expected exit code 0");
   }
-  if (write_failures > 0) {
-    verdict.warn(std::to_string(write_failures) + " write(s) refused by our own writer");
+  if (run.write_failures > 0) {
+    verdict.warn(std::to_string(run.write_failures) + " write(s) refused by our own writer");
   }
-  std::uint64_t lost = 0;
-  if (!final_status) {
-    if (!died_early) verdict.fail("no Status sample from the node after the last scene");
+  if (!run.final_status) {
+    if (!run.died_early) verdict.fail("no Status sample from the node after the last scene");
   } else {
-    const auto& s = *final_status;
+    const auto& s = *run.final_status;
     const std::uint64_t accounted = accountedFor(s);
-    if (s.received() > sent) {
+    if (s.received() > run.sent) {
       verdict.fail("the node received " + std::to_string(s.received()) + " scenes, more than the " +
-                   std::to_string(sent) + " sent (another writer on domain " +
+                   std::to_string(run.sent) + " sent (another writer on domain " +
                    std::to_string(o.domain) + "?)");
     } else {
-      lost = sent - s.received();
+      run.lost = run.sent - s.received();
     }
     if (accounted != s.received()) {
       verdict.fail(
@@ -722,22 +713,22 @@ int main(int argc, char** argv) {
           std::to_string(accounted) + " != received = " + std::to_string(s.received()) +
           ": scenes lost inside the node");
     }
-    // A scene lost on the wire may have been an invalid one: the exact count is owed only when
-    // nothing was lost; otherwise at most `lost` invalid scenes may be missing.
-    if (s.rejected_invalid() > invalid_sent) {
+    // A scene run.lost on the wire may have been an invalid one: the exact count is owed only when
+    // nothing was run.lost; otherwise at most `run.lost` invalid scenes may be missing.
+    if (s.rejected_invalid() > run.invalid_sent) {
       verdict.fail("rejected_invalid = " + std::to_string(s.rejected_invalid()) +
-                   " > invalid scenes sent = " + std::to_string(invalid_sent) +
+                   " > invalid scenes sent = " + std::to_string(run.invalid_sent) +
                    ": valid scenes were rejected (last_error: " + s.last_error() + ")");
-    } else if (s.rejected_invalid() + lost < invalid_sent) {
+    } else if (s.rejected_invalid() + run.lost < run.invalid_sent) {
       verdict.fail("rejected_invalid = " + std::to_string(s.rejected_invalid()) +
-                   " < invalid scenes sent = " + std::to_string(invalid_sent) +
-                   (lost ? " - " + std::to_string(lost) + " lost" : std::string()) +
+                   " < invalid scenes sent = " + std::to_string(run.invalid_sent) +
+                   (run.lost ? " - " + std::to_string(run.lost) + " lost" : std::string()) +
                    ": invalid scenes were accepted");
     }
-    if (lost > 0) {
+    if (run.lost > 0) {
       const double f =
-          static_cast<double>(lost) / static_cast<double>(std::max<std::uint64_t>(sent, 1));
-      const std::string text = std::to_string(lost) + " scene(s) (" + fixed(100.0 * f, 3) +
+          static_cast<double>(run.lost) / static_cast<double>(std::max<std::uint64_t>(run.sent, 1));
+      const std::string text = std::to_string(run.lost) + " scene(s) (" + fixed(100.0 * f, 3) +
                                " %) sent but never received by the node (best-effort, keep-last-1 "
                                "reader: replaced or dropped in transport)";
       if (f > o.max_lost_fraction) {
@@ -746,13 +737,13 @@ int main(int argc, char** argv) {
         verdict.warn(text);
       }
     }
-    if (maps > s.published()) {
-      verdict.fail(std::to_string(maps) + " maps received, more than the " +
+    if (run.maps > s.published()) {
+      verdict.fail(std::to_string(run.maps) + " maps received, more than the " +
                    std::to_string(s.published()) + " the node published");
-    } else if (maps < s.published()) {
-      const double f = static_cast<double>(s.published() - maps) /
+    } else if (run.maps < s.published()) {
+      const double f = static_cast<double>(s.published() - run.maps) /
                        static_cast<double>(std::max<std::uint64_t>(s.published(), 1));
-      const std::string text = std::to_string(s.published() - maps) + " map(s) (" +
+      const std::string text = std::to_string(s.published() - run.maps) + " map(s) (" +
                                fixed(100.0 * f, 3) + " %) published but not received";
       if (f > o.max_lost_fraction) {
         verdict.fail(text + ", above --max-lost-fraction " + fixed(o.max_lost_fraction, 4));
@@ -772,7 +763,7 @@ int main(int argc, char** argv) {
       verdict.warn("the node reports " + std::to_string(s.incompatible_qos()) +
                    " incompatible-QoS event(s)");
     }
-    if (const auto logged = finalCountsFromLog(node.output())) {
+    if (const auto logged = finalCountsFromLog(run.node_output)) {
       const std::array<std::uint64_t, 5> st = {s.received(), s.published(), s.dropped_stale(),
                                                s.dropped_expired(), s.rejected_invalid()};
       if (*logged != st) {
@@ -780,52 +771,55 @@ int main(int argc, char** argv) {
       }
     }
   }
-  if (anomalies.total() > 0) {
-    std::string text = std::to_string(anomalies.total()) + " map(s) not matching a scene sent:";
-    for (const auto& e : anomalies.examples) text += "\n      " + e;
+  if (run.anomalies.total() > 0) {
+    std::string text = std::to_string(run.anomalies.total()) + " map(s) not matching a scene sent:";
+    for (const auto& e : run.anomalies.examples) text += "\n      " + e;
     verdict.fail(text);
   }
-  const double growth_limit_kib = std::max(
+  run.growth_limit_kib = std::max(
       o.rss_growth_mib * 1024.0,
-      rss_start ? o.rss_growth_percent / 100.0 * static_cast<double>(rss_start->vm_rss_kib) : 0.0);
-  double growth_kib = 0.0;
-  if (rss_start && rss_end) {
-    growth_kib =
-        static_cast<double>(rss_end->vm_rss_kib) - static_cast<double>(rss_start->vm_rss_kib);
-    if (growth_kib > growth_limit_kib) {
-      verdict.fail("node RSS grew by " + mib(growth_kib) + " between " + fixed(rss_start->t_s, 0) +
-                   " s and " + fixed(rss_end->t_s, 0) + " s, above the limit of " +
-                   mib(growth_limit_kib));
+      run.rss_start ? o.rss_growth_percent / 100.0 * static_cast<double>(run.rss_start->vm_rss_kib)
+                    : 0.0);
+  if (run.rss_start && run.rss_end) {
+    run.growth_kib = static_cast<double>(run.rss_end->vm_rss_kib) -
+                     static_cast<double>(run.rss_start->vm_rss_kib);
+    if (run.growth_kib > run.growth_limit_kib) {
+      verdict.fail("node RSS grew by " + mib(run.growth_kib) + " between " +
+                   fixed(run.rss_start->t_s, 0) + " s and " + fixed(run.rss_end->t_s, 0) +
+                   " s, above the limit of " + mib(run.growth_limit_kib));
     }
-  } else if (!died_early) {
+  } else if (!run.died_early) {
     verdict.fail("no RSS sample after the warm-up");
   }
-  if (slope && *slope > o.rss_slope_kib_per_min) {
-    const std::string text = "node RSS slope over the second half " + fixed(*slope, 1) +
+  if (run.slope && *run.slope > o.rss_slope_kib_per_min) {
+    const std::string text = "node RSS slope over the second half " + fixed(*run.slope, 1) +
                              " KiB/min, above the limit of " + fixed(o.rss_slope_kib_per_min, 1) +
                              " KiB/min";
-    if (slope_window_s >= o.slope_min_window_s) {
+    if (run.slope_window_s >= o.slope_min_window_s) {
       verdict.fail(text);
     } else {
-      verdict.warn(text + " (window " + fixed(slope_window_s, 0) + " s, shorter than " +
+      verdict.warn(text + " (window " + fixed(run.slope_window_s, 0) + " s, shorter than " +
                    fixed(o.slope_min_window_s, 0) + " s: not conclusive)");
     }
   }
-  if (rss_start && rss_end && rss_end->threads != rss_start->threads) {
-    verdict.warn("node threads " + std::to_string(rss_start->threads) + " -> " +
-                 std::to_string(rss_end->threads));
+  if (run.rss_start && run.rss_end && run.rss_end->threads != run.rss_start->threads) {
+    verdict.warn("node threads " + std::to_string(run.rss_start->threads) + " -> " +
+                 std::to_string(run.rss_end->threads));
   }
-  if (rss_start && rss_end && rss_end->open_fds > rss_start->open_fds + 8) {
-    verdict.fail("node open file descriptors " + std::to_string(rss_start->open_fds) + " -> " +
-                 std::to_string(rss_end->open_fds));
+  if (run.rss_start && run.rss_end && run.rss_end->open_fds > run.rss_start->open_fds + 8) {
+    verdict.fail("node open file descriptors " + std::to_string(run.rss_start->open_fds) + " -> " +
+                 std::to_string(run.rss_end->open_fds));
   }
+}
 
-  // ---- report --------------------------------------------------------------------------------
+/// Prints the report (and the node's last lines on failure), writes it as JSON with --report.
+/// @return the exit code.
+int report(const Options& o, const Run& run, const Verdict& verdict) {
   json j;
   j["config"] = {{"robots", o.robots},
                  {"rate_hz", o.rate_hz},
                  {"duration_s", o.duration_s},
-                 {"published_for_s", published_for_s},
+                 {"published_for_s", run.published_for_s},
                  {"invalid_fraction", o.invalid_fraction},
                  {"warmup_s", o.warmup_s},
                  {"domain", o.domain},
@@ -834,20 +828,20 @@ int main(int argc, char** argv) {
                  {"profile", o.profile},
                  {"node_threads", o.node_threads},
                  {"seed", o.seed}};
-  j["sent"] = {{"total", sent},
-               {"valid", valid_sent},
-               {"invalid", invalid_sent},
-               {"invalid_by_kind", invalid_by_kind},
-               {"write_failures", write_failures}};
-  if (final_status) {
-    const auto& s = *final_status;
+  j["sent"] = {{"total", run.sent},
+               {"valid", run.valid_sent},
+               {"invalid", run.invalid_sent},
+               {"invalid_by_kind", run.invalid_by_kind},
+               {"write_failures", run.write_failures}};
+  if (run.final_status) {
+    const auto& s = *run.final_status;
     j["node_status"] = {{"received", s.received()},
                         {"published", s.published()},
                         {"dropped_stale", s.dropped_stale()},
                         {"dropped_expired", s.dropped_expired()},
                         {"rejected_invalid", s.rejected_invalid()},
                         {"write_failed", s.write_failed()},
-                        {"lost_before_node", lost},
+                        {"lost_before_node", run.lost},
                         {"robots", s.robots()},
                         {"incompatible_qos", s.incompatible_qos()},
                         {"last_error", s.last_error()},
@@ -856,25 +850,26 @@ int main(int argc, char** argv) {
                         {"latency_max_us", s.latency_max_us()},
                         {"inference_p50_us", s.inference_p50_us()},
                         {"inference_p99_us", s.inference_p99_us()},
-                        {"status_samples", status_listener.count()}};
+                        {"status_samples", run.status_samples}};
   }
-  j["maps"] = {{"received", maps},
+  j["maps"] = {{"received", run.maps},
                {"anomalies",
-                {{"unknown_robot", anomalies.unknown_robot},
-                 {"unknown_sequence", anomalies.unknown_sequence},
-                 {"for_invalid_scene", anomalies.for_invalid_scene},
-                 {"stamp_mismatch", anomalies.stamp_mismatch},
-                 {"duplicate", anomalies.duplicate},
-                 {"out_of_order", anomalies.out_of_order},
-                 {"bad_values", anomalies.bad_values},
-                 {"examples", anomalies.examples}}}};
-  j["latency_us"] = {{"count", lat.size()},
-                     {"p50", soak::quantile(lat, 0.5)},
-                     {"p90", soak::quantile(lat, 0.9)},
-                     {"p99", soak::quantile(lat, 0.99)},
-                     {"max", soak::quantile(lat, 1.0)},
-                     {"second_half_p50", soak::quantile(lat2, 0.5)},
-                     {"second_half_p99", soak::quantile(lat2, 0.99)}};
+                {{"unknown_robot", run.anomalies.unknown_robot},
+                 {"unknown_sequence", run.anomalies.unknown_sequence},
+                 {"for_invalid_scene", run.anomalies.for_invalid_scene},
+                 {"stamp_mismatch", run.anomalies.stamp_mismatch},
+                 {"duplicate", run.anomalies.duplicate},
+                 {"out_of_order", run.anomalies.out_of_order},
+                 {"bad_values", run.anomalies.bad_values},
+                 {"malformed", run.anomalies.malformed},
+                 {"examples", run.anomalies.examples}}}};
+  j["latency_us"] = {{"count", run.lat.size()},
+                     {"p50", soak::quantile(run.lat, 0.5)},
+                     {"p90", soak::quantile(run.lat, 0.9)},
+                     {"p99", soak::quantile(run.lat, 0.99)},
+                     {"max", soak::quantile(run.lat, 1.0)},
+                     {"second_half_p50", soak::quantile(run.lat2, 0.5)},
+                     {"second_half_p99", soak::quantile(run.lat2, 0.99)}};
   auto procJson = [](const soak::ProcSample& s) {
     return json{{"t_s", s.t_s},
                 {"vm_rss_kib", s.vm_rss_kib},
@@ -884,19 +879,19 @@ int main(int argc, char** argv) {
                 {"threads", s.threads},
                 {"open_fds", s.open_fds}};
   };
-  j["rss"] = {{"growth_kib", growth_kib},
-              {"growth_limit_kib", growth_limit_kib},
-              {"max_kib", rss_max},
-              {"max_after_warmup_kib", rss_max_after_warmup},
-              {"slope_kib_per_min", slope ? json(*slope) : json(nullptr)},
-              {"slope_window_s", slope_window_s},
+  j["rss"] = {{"growth_kib", run.growth_kib},
+              {"growth_limit_kib", run.growth_limit_kib},
+              {"max_kib", run.rss_max},
+              {"max_after_warmup_kib", run.rss_max_after_warmup},
+              {"slope_kib_per_min", run.slope ? json(*run.slope) : json(nullptr)},
+              {"slope_window_s", run.slope_window_s},
               {"slope_limit_kib_per_min", o.rss_slope_kib_per_min},
-              {"samples", proc.size()}};
-  if (idle) j["rss"]["idle"] = procJson(*idle);
-  if (rss_start) j["rss"]["start"] = procJson(*rss_start);
-  if (rss_end) j["rss"]["end"] = procJson(*rss_end);
-  if (!proc.empty()) j["rss"]["vm_hwm_kib"] = proc.back().vm_hwm_kib;
-  j["node_exit"] = exit_status ? json(exit_status->str()) : json("did not exit");
+              {"samples", run.proc.size()}};
+  if (run.idle) j["rss"]["idle"] = procJson(*run.idle);
+  if (run.rss_start) j["rss"]["start"] = procJson(*run.rss_start);
+  if (run.rss_end) j["rss"]["end"] = procJson(*run.rss_end);
+  if (!run.proc.empty()) j["rss"]["vm_hwm_kib"] = run.proc.back().vm_hwm_kib;
+  j["node_exit"] = run.exit_status ? json(run.exit_status->str()) : json("did not exit");
   j["failures"] = verdict.failures;
   j["warnings"] = verdict.warnings;
   j["pass"] = verdict.failures.empty();
@@ -904,55 +899,58 @@ int main(int argc, char** argv) {
   std::ostringstream r;
   r << "\n== sngnn2d_node soak report ==\n"
     << "load          : " << o.robots << " robot(s) x " << o.rate_hz << " Hz, "
-    << fixed(published_for_s, 1) << " s, invalid fraction " << o.invalid_fraction << ", node "
+    << fixed(run.published_for_s, 1) << " s, invalid fraction " << o.invalid_fraction << ", node "
     << o.node_threads << " worker(s), domain " << o.domain << "\n"
-    << "scenes sent   : " << sent << " (valid " << valid_sent << ", invalid " << invalid_sent;
-  for (const auto& [k, n] : invalid_by_kind) r << "; " << k << " " << n;
+    << "scenes sent   : " << run.sent << " (valid " << run.valid_sent << ", invalid "
+    << run.invalid_sent;
+  for (const auto& [k, n] : run.invalid_by_kind) r << "; " << k << " " << n;
   r << ")\n";
-  if (final_status) {
-    const auto& s = *final_status;
+  if (run.final_status) {
+    const auto& s = *run.final_status;
     r << "node status   : received " << s.received() << ", published " << s.published()
       << ", dropped_stale " << s.dropped_stale() << ", dropped_expired " << s.dropped_expired()
       << ", rejected_invalid " << s.rejected_invalid() << ", write_failed " << s.write_failed()
-      << "; lost before the node " << lost << "\n"
+      << "; lost before the node " << run.lost << "\n"
       << "node latency  : arrival -> publication p50 " << ms(s.latency_p50_us()) << ", p99 "
       << ms(s.latency_p99_us()) << ", max " << ms(s.latency_max_us()) << "; engine p50 "
       << ms(s.inference_p50_us()) << ", p99 " << ms(s.inference_p99_us()) << " (last 1024 maps)\n";
   } else {
     r << "node status   : none after the last scene\n";
   }
-  r << "maps received : " << maps << ", not matching a scene sent: " << anomalies.total() << "\n"
-    << "latency       : stamp -> map arrival p50 " << ms(soak::quantile(lat, 0.5)) << ", p90 "
-    << ms(soak::quantile(lat, 0.9)) << ", p99 " << ms(soak::quantile(lat, 0.99)) << ", max "
-    << ms(soak::quantile(lat, 1.0)) << " (" << lat.size() << " maps); second half p50 "
-    << ms(soak::quantile(lat2, 0.5)) << ", p99 " << ms(soak::quantile(lat2, 0.99)) << "\n";
-  if (idle) r << "node RSS idle : " << mib(static_cast<double>(idle->vm_rss_kib)) << "\n";
-  if (rss_start && rss_end) {
-    r << "node RSS      : start " << mib(static_cast<double>(rss_start->vm_rss_kib))
-      << " (t = " << fixed(rss_start->t_s, 0) << " s; anon "
-      << mib(static_cast<double>(rss_start->rss_anon_kib)) << ", shmem "
-      << mib(static_cast<double>(rss_start->rss_shmem_kib)) << "), end "
-      << mib(static_cast<double>(rss_end->vm_rss_kib)) << " (t = " << fixed(rss_end->t_s, 0)
-      << " s; anon " << mib(static_cast<double>(rss_end->rss_anon_kib)) << ", shmem "
-      << mib(static_cast<double>(rss_end->rss_shmem_kib)) << "), growth " << fixed(growth_kib, 0)
-      << " KiB (limit " << fixed(growth_limit_kib, 0) << " KiB)\n"
-      << "              : max " << mib(static_cast<double>(rss_max)) << " (after warm-up "
-      << mib(static_cast<double>(rss_max_after_warmup)) << "), slope over the second half "
-      << (slope ? fixed(*slope, 1) : std::string("n/a")) << " KiB/min (limit "
-      << fixed(o.rss_slope_kib_per_min, 1) << ", window " << fixed(slope_window_s, 0)
-      << " s); threads " << rss_start->threads << " -> " << rss_end->threads << ", fds "
-      << rss_start->open_fds << " -> " << rss_end->open_fds << "\n";
+  r << "maps received : " << run.maps << ", not matching a scene sent: " << run.anomalies.total()
+    << "\n"
+    << "latency       : stamp -> map arrival p50 " << ms(soak::quantile(run.lat, 0.5)) << ", p90 "
+    << ms(soak::quantile(run.lat, 0.9)) << ", p99 " << ms(soak::quantile(run.lat, 0.99)) << ", max "
+    << ms(soak::quantile(run.lat, 1.0)) << " (" << run.lat.size() << " maps); second half p50 "
+    << ms(soak::quantile(run.lat2, 0.5)) << ", p99 " << ms(soak::quantile(run.lat2, 0.99)) << "\n";
+  if (run.idle) r << "node RSS idle : " << mib(static_cast<double>(run.idle->vm_rss_kib)) << "\n";
+  if (run.rss_start && run.rss_end) {
+    r << "node RSS      : start " << mib(static_cast<double>(run.rss_start->vm_rss_kib))
+      << " (t = " << fixed(run.rss_start->t_s, 0) << " s; anon "
+      << mib(static_cast<double>(run.rss_start->rss_anon_kib)) << ", shmem "
+      << mib(static_cast<double>(run.rss_start->rss_shmem_kib)) << "), end "
+      << mib(static_cast<double>(run.rss_end->vm_rss_kib)) << " (t = " << fixed(run.rss_end->t_s, 0)
+      << " s; anon " << mib(static_cast<double>(run.rss_end->rss_anon_kib)) << ", shmem "
+      << mib(static_cast<double>(run.rss_end->rss_shmem_kib)) << "), growth "
+      << fixed(run.growth_kib, 0) << " KiB (limit " << fixed(run.growth_limit_kib, 0) << " KiB)\n"
+      << "              : max " << mib(static_cast<double>(run.rss_max)) << " (after warm-up "
+      << mib(static_cast<double>(run.rss_max_after_warmup)) << "), slope over the second half "
+      << (run.slope ? fixed(*run.slope, 1) : std::string("n/a")) << " KiB/min (limit "
+      << fixed(o.rss_slope_kib_per_min, 1) << ", window " << fixed(run.slope_window_s, 0)
+      << " s); threads " << run.rss_start->threads << " -> " << run.rss_end->threads << ", fds "
+      << run.rss_start->open_fds << " -> " << run.rss_end->open_fds << "\n";
   }
-  r << "node exit     : " << (exit_status ? exit_status->str() : std::string("did not exit"))
-    << (died_early ? " (during the soak)" : " (after SIGTERM)") << "\n";
+  r << "node exit     : "
+    << (run.exit_status ? run.exit_status->str() : std::string("did not exit"))
+    << (run.died_early ? " (during the soak)" : " (after SIGTERM)") << "\n";
   for (const auto& w : verdict.warnings) r << "WARNING: " << w << "\n";
   for (const auto& f : verdict.failures) r << "FAILED: " << f << "\n";
   r << "result        : " << (verdict.failures.empty() ? "PASS" : "FAIL") << " ("
     << verdict.failures.size() << " failure(s), " << verdict.warnings.size() << " warning(s))\n";
   std::cout << r.str();
   if (!verdict.failures.empty()) {
-    std::cout << "-- last lines of the node's output (" << node.log().string() << ") --\n"
-              << node.tail(30);
+    std::cout << "-- last lines of the node's output (" << run.node_log << ") --\n"
+              << run.node_tail;
   }
   if (!o.report.empty()) {
     std::ofstream out(o.report);
@@ -963,4 +961,103 @@ int main(int argc, char** argv) {
     }
   }
   return verdict.failures.empty() ? kExitPass : kExitBroken;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const auto exit_code = parseOptions(argc, argv, o)) return *exit_code;
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  const sngnn2d::SceneLimits limits = comp::ComponentConfig{}.limits;  // the node's defaults
+  const std::vector<comp::msg::KeyedScene_> base = loadScenes(o, limits);
+  if (base.empty()) return kExitSetup;
+
+  const fs::path tmp = fs::temp_directory_path() / ("sngnn2d_soak_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } cleanup{tmp};
+  const fs::path node_log = o.node_log.empty() ? tmp / "node.log" : fs::path(o.node_log);
+
+  std::cout << "soak_node: " << o.robots << " robot(s) x " << o.rate_hz << " Hz for "
+            << o.duration_s << " s, invalid fraction " << o.invalid_fraction << ", domain "
+            << o.domain << ", model " << o.model << std::endl;
+
+  // The node.
+  soak::NodeProcess node(o.node_exe, nodeArgs(o, tmp), node_log);
+  const auto ready = waitUntil(
+      [&] { return node.output().find("ready on domain") != std::string::npos || node.poll(); },
+      30s);
+  if (!ready || node.poll()) {
+    std::cerr << "soak_node: the node did not start ("
+              << (node.poll() ? node.poll()->str() : std::string("no 'ready' line in 30 s"))
+              << "); its output:\n"
+              << node.tail(30);
+    return kExitBroken;
+  }
+
+  // Our endpoints, matched with the node's.
+  const std::vector<std::string> robot_ids = robotIds(o.robots);
+  Ledger ledger(robot_ids);
+  std::unique_ptr<Endpoints> endpoints;
+  try {
+    endpoints = std::make_unique<Endpoints>(o, ledger);
+  } catch (const std::exception& e) {
+    std::cerr << "soak_node: " << e.what() << '\n';
+    return kExitSetup;
+  }
+  if (!waitForMatch(*endpoints, node)) return kExitBroken;
+
+  // The load, with the memory sampler running.
+  Verdict verdict;
+  const auto t0 = SteadyClock::now();
+  MemorySampler sampler(node, t0);
+  const Load load =
+      publishLoad(o, base, robot_ids, limits, *endpoints->client, ledger, sampler, t0);
+  sampler.stop();
+  if (g_interrupted) verdict.warn("interrupted after " + fixed(load.published_for_s, 1) + " s");
+
+  // Drain, then stop the node: SIGTERM, exit 0 expected.
+  Run run;
+  run.died_early = sampler.nodeDied();
+  if (!run.died_early) {
+    run.final_status = drainStatus(endpoints->status_listener, load.last_write_ns);
+  }
+  std::this_thread::sleep_for(200ms);  // the last maps in flight (best effort, no ack to wait for)
+  run.exit_status = sampler.died();
+  if (!run.died_early) {
+    node.signal(SIGTERM);
+    run.exit_status = node.wait(30s);
+  }
+  run.status_samples = endpoints->status_listener.count();
+  const std::uint64_t malformed = endpoints->client->malformed();
+  endpoints->stop();  // no callback runs while we report
+
+  // Figures, promises, report.
+  run.valid_sent = load.valid_sent;
+  run.invalid_sent = load.invalid_sent;
+  run.sent = load.valid_sent + load.invalid_sent;
+  run.write_failures = load.write_failures;
+  run.invalid_by_kind = load.invalid_by_kind;
+  run.published_for_s = load.published_for_s;
+  run.maps = ledger.maps();
+  run.anomalies = ledger.anomalies(malformed);
+  run.lat = ledger.latencies();
+  run.lat2 = ledger.latencies(load.second_half_ns);
+  run.idle = sampler.idle();
+  run.proc = sampler.samples();
+  run.node_output = node.output();
+  run.node_log = node.log().string();
+  run.node_tail = node.tail(30);
+  memoryFigures(o, run);
+  checkPromises(o, run, verdict);
+  return report(o, run, verdict);
 }

@@ -11,7 +11,8 @@
 //   acceptability
 //
 // Every map the node publishes for this robot id is also kept (latest()) and handed to an
-// optional callback (in the DDS listener thread: keep it short), so the client also serves
+// optional callback (in the DDS listener thread: keep it short; it runs before request() or
+// waitFor() return that map; an exception from it is dropped), so the client also serves
 // programs that only listen (viewers, benchmarks, soak tests). With `all_robots` the client takes
 // every robot's maps: one reader for a fleet driven from one process, where a client per robot
 // would deserialise every map once per robot.
@@ -47,13 +48,17 @@ struct CostMapReply {
   std::uint32_t sequence_number = 0;  ///< the scene's number, echoed by the node
   MapF cost;                          ///< kMapSize x kMapSize, robot frame, cost in [0, 1]
   double latency_us = -1.0;           ///< scene stamp to arrival (wall clock) [us]; -1: no stamp
+  std::string writer;  ///< the node's map writer (its instance handle, hex): tells two nodes apart
   std::shared_ptr<const sngnn2d_msgs::msg::dds_::KeyedCostMap_> message;  ///< as received
 };
 
 struct CostMapClientOptions {
   std::string robot_id = "client";     ///< key of the scenes sent and the maps taken (1..11 chars)
   std::string frame_id = "base_link";  ///< header.frame_id of the scenes sent (robot frame)
-  std::string scene_topic = "sngnn2d/scene";      ///< the node's native scene topic
+  /// The node's native scene topic; empty: a listener only, with no scene writer (a viewer that
+  /// must not count as a scene publisher in the node's Status): request(), send() and publish()
+  /// then throw std::logic_error.
+  std::string scene_topic = "sngnn2d/scene";
   std::string costmap_topic = "sngnn2d/costmap";  ///< the node's native map topic
   /// QoS profiles of qos/sngnn2d_qos.xml (must be loaded, qos.hpp) the writer and reader start
   /// from; empty: Fast DDS's defaults. The scene writer is made reliable whatever the profile
@@ -92,7 +97,8 @@ class CostMapClient {
   CostMapClient(const CostMapClient&) = delete;
   CostMapClient& operator=(const CostMapClient&) = delete;
 
-  /// Waits until the scene writer and the map reader have each matched at least one node.
+  /// Waits until the scene writer (unless listening only) and the map reader have each matched at
+  /// least one node.
   /// @return false when `timeout` passed first.
   bool waitForNode(std::chrono::milliseconds timeout) const;
   /// Remote readers of the scene topic and remote writers of the map topic matched now (two
@@ -104,7 +110,7 @@ class CostMapClient {
   /// number; sends it again with a new number after reply_timeout_s, `attempts` times in all. A
   /// late answer to an earlier attempt of the same call is taken too (it answers the same scene).
   /// @return the map, or std::nullopt when no answer came after every attempt.
-  /// @throws DdsError when the writer refuses the sample.
+  /// @throws DdsError when the writer refuses the sample; std::logic_error for a listener only.
   std::optional<CostMapReply> request(const Scene& scene);
   /// As request(Scene) for a prepared message (a scene in another frame with its robot pose):
   /// robot_id and sequence number are set by the client, and header.stamp when it is zero (then
