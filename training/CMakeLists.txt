@@ -8,7 +8,10 @@ add_library(sngnn2d_training
   src/backward.cpp
   src/network.cpp
   src/optimizer.cpp
+  src/checkpoint.cpp
+  src/trainer.cpp
   src/fit.cpp
+  src/eval.cpp
 )
 add_library(sngnn2d::training ALIAS sngnn2d_training)
 target_include_directories(sngnn2d_training PUBLIC

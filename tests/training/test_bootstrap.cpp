@@ -1,10 +1,16 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 
+#include "sngnn2d/base/byte_io.hpp"
 #include "sngnn2d/engine.hpp"
+#include "sngnn2d/errors.hpp"
+#include "sngnn2d/socnav1.hpp"
 #include "sngnn2d/training/bootstrap.hpp"
 #include "sngnn2d/training/generator.hpp"
 
@@ -121,6 +127,223 @@ TEST(BootstrapShard, AResumedShardIsByteForByteTheOneAFullRunWrites) {
   writeShard(dir / shardName(1), shardOf(resumed, 2));
   EXPECT_EQ(bytesOf(dir / shardName(1)), second);
   std::filesystem::remove_all(dir);
+}
+
+TEST(BootstrapShard, TheFormatIsTheDocumentedOne) {
+  // A shard assembled byte by byte from the format in bootstrap.hpp (independently of the
+  // writer): readShard reads it and writeShard writes exactly these bytes, so shards written by
+  // earlier versions keep reading.
+  BootstrapSample s;
+  s.scene_index = 7;
+  s.scene = generateScene(5, 1);
+  s.map.resize(kMapSize, kMapSize);
+  for (int c = 0; c < kMapCells; ++c) s.map.data()[c] = static_cast<float>(c) / kMapCells;
+  std::vector<std::uint8_t> bytes = {'S', 'N', 'G', 'N', 'N', 'B', 'S', '1'};
+  const auto u32 = [&](std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) bytes.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+  };
+  u32(1);   // version
+  u32(1);   // count
+  u32(73);  // map side
+  u32(7);   // scene index
+  const std::string json = toSocNav1(s.scene);
+  u32(static_cast<std::uint32_t>(json.size()));
+  bytes.insert(bytes.end(), json.begin(), json.end());
+  for (int c = 0; c < kMapCells; ++c) {
+    std::uint32_t bits;
+    std::memcpy(&bits, s.map.data() + c, 4);
+    u32(bits);
+  }
+  u32(crc32(bytes.data(), bytes.size()));
+
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("sngnn2d_format_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream out(dir / "handmade.bin", std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
+  }
+  const auto back = readShard(dir / "handmade.bin");
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].scene_index, 7u);
+  EXPECT_TRUE(back[0].map == s.map);
+  writeShard(dir / "written.bin", {s});
+  std::ifstream in(dir / "written.bin", std::ios::binary);
+  const std::vector<std::uint8_t> written((std::istreambuf_iterator<char>(in)),
+                                          std::istreambuf_iterator<char>());
+  EXPECT_EQ(written, bytes);
+  std::filesystem::remove_all(dir);
+}
+
+// ---- runBootstrap ---------------------------------------------------------------------------
+
+class BootstrapRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("sngnn2d_run_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    // Seven scenes; line 4 does not parse.
+    scenes_ = generateScenes(21, 0, 6);
+    std::ofstream out(dir_ / "scenes.jsonl");
+    for (std::size_t i = 0; i < scenes_.size(); ++i) {
+      if (i == 3) out << "{not json\n";
+      out << toSocNav1(scenes_[i]) << "\n";
+    }
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  BootstrapJob job(const std::string& out) const {
+    BootstrapJob j;
+    j.model = model1d();
+    j.scenes_file = dir_ / "scenes.jsonl";
+    j.out_dir = dir_ / out;
+    j.shard_size = 3;
+    j.threads = 2;
+    return j;
+  }
+
+  std::filesystem::path dir_;
+  std::vector<Scene> scenes_;
+};
+
+TEST_F(BootstrapRun, WritesShardsAndATaggedIndexAndReportsProgress) {
+  std::vector<BootstrapProgress> events;
+  const BootstrapResult r =
+      runBootstrap(job("bs"), [&](const BootstrapProgress& p) { events.push_back(p); });
+  EXPECT_EQ(r.total, 7u);
+  EXPECT_EQ(r.shards, 3u);
+  EXPECT_EQ(r.sampled, 7u);
+  EXPECT_EQ(r.failed, 1u);
+  EXPECT_EQ(r.resumed, 0u);
+  EXPECT_EQ(r.index, dir_ / "bs" / "index.json");
+
+  std::ifstream in(r.index);
+  const nlohmann::json index = nlohmann::json::parse(in);
+  EXPECT_EQ(index.at("format"), std::string(kBootstrapFormat));
+  EXPECT_EQ(index.at("num_scenes"), 7);
+  EXPECT_EQ(index.at("shard_size"), 3);
+  ASSERT_EQ(index.at("shards").size(), 3u);
+  EXPECT_EQ(index.at("shards")[1].at("count"), 2);  // lines 4-6: line 4 was left out
+
+  const std::vector<BootstrapSample> set = readBootstrapSet(dir_ / "bs");
+  ASSERT_EQ(set.size(), 6u);
+  MapSampler sampler(model1d());
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(set[i].scene_index, i < 3 ? i : i + 1) << "the scene's line in the file, from 0";
+    EXPECT_TRUE(set[i].map == sampler.sample(scenes_[i])) << "sample " << i;
+  }
+
+  std::size_t skipped = 0, written = 0;
+  for (const BootstrapProgress& p : events) {
+    if (p.kind == BootstrapProgress::Kind::SceneSkipped) {
+      ++skipped;
+      EXPECT_NE(p.message.find("scenes.jsonl:4: skipped"), std::string::npos) << p.message;
+    }
+    if (p.kind == BootstrapProgress::Kind::ShardWritten) ++written;
+  }
+  EXPECT_EQ(skipped, 1u);
+  EXPECT_EQ(written, 3u);
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back().done(), 7u);
+  EXPECT_EQ(events.back().etaSeconds(), 0.0);
+}
+
+TEST_F(BootstrapRun, AResumedRunKeepsWholeShardsAndRewritesTheOthersIdentically) {
+  runBootstrap(job("full"));
+  runBootstrap(job("killed"));
+  const auto killed = dir_ / "killed";
+  std::filesystem::remove(killed / shardName(1));  // lost
+  {                                                // torn
+    std::fstream f(killed / shardName(2), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(40);
+    f.put('\x7f');
+  }
+  const auto kept_time = std::filesystem::last_write_time(killed / shardName(0));
+  BootstrapJob resume = job("killed");
+  resume.threads = 1;
+  resume.batch = 333;  // another batch and thread count must not change a bit
+  std::vector<BootstrapProgress> events;
+  const BootstrapResult r =
+      runBootstrap(resume, [&](const BootstrapProgress& p) { events.push_back(p); });
+  EXPECT_EQ(r.resumed, 3u);
+  EXPECT_EQ(r.sampled, 4u);
+  EXPECT_EQ(std::filesystem::last_write_time(killed / shardName(0)), kept_time);
+  for (const char* name : {"shard-00000.bin", "shard-00001.bin", "shard-00002.bin"}) {
+    EXPECT_EQ(bytesOf(killed / name), bytesOf(dir_ / "full" / name)) << name;
+  }
+  EXPECT_EQ(bytesOf(killed / "index.json"), bytesOf(dir_ / "full" / "index.json"));
+  bool resuming = false, redone = false;
+  for (const BootstrapProgress& p : events) {
+    if (p.kind == BootstrapProgress::Kind::Resuming) resuming = p.resumed == 3;
+    if (p.kind == BootstrapProgress::Kind::ShardRedone) {
+      redone = p.message.find(shardName(2)) != std::string::npos;
+    }
+  }
+  EXPECT_TRUE(resuming);
+  EXPECT_TRUE(redone);
+}
+
+TEST_F(BootstrapRun, RefusesAFolderOfAnotherFormatOrOtherSettings) {
+  runBootstrap(job("bs"));
+  const auto index = dir_ / "bs" / "index.json";
+  std::ifstream in(index);
+  nlohmann::json j = nlohmann::json::parse(in);
+  in.close();
+  j["format"] = "sngnn2d-bootstrap-0";
+  std::ofstream(index) << j.dump();
+  for (int reader = 0; reader < 2; ++reader) {
+    try {
+      if (reader == 0) {
+        runBootstrap(job("bs"));
+      } else {
+        readBootstrapSet(dir_ / "bs");
+      }
+      ADD_FAILURE() << "a folder of another format was accepted";
+    } catch (const BootstrapFormatError& e) {
+      EXPECT_EQ(e.file(), index);
+      EXPECT_EQ(e.found(), "sngnn2d-bootstrap-0");
+      EXPECT_EQ(e.expected(), kBootstrapFormat);
+      const std::string m = e.what();
+      EXPECT_NE(m.find(index.string()), std::string::npos) << m;
+      EXPECT_NE(m.find("\"sngnn2d-bootstrap-0\""), std::string::npos) << m;
+      EXPECT_NE(m.find("expected \"sngnn2d-bootstrap-1\""), std::string::npos) << m;
+    }
+  }
+  j.erase("format");
+  std::ofstream(index) << j.dump();
+  try {
+    readBootstrapSet(dir_ / "bs");
+    ADD_FAILURE() << "an index without a format tag was accepted";
+  } catch (const BootstrapFormatError& e) {
+    EXPECT_EQ(e.found(), "");
+    EXPECT_NE(std::string(e.what()).find("format tag missing"), std::string::npos) << e.what();
+  }
+
+  runBootstrap(job("other"));
+  BootstrapJob other = job("other");
+  other.shard_size = 2;  // the shards on disk hold other scenes
+  EXPECT_THROW(runBootstrap(other), BootstrapError);
+  other = job("other");
+  other.shard_size = 0;
+  EXPECT_THROW(runBootstrap(other), ConfigError);
+  other = job("other");
+  other.model = initRandomModel({}, 1);  // a 2d model
+  EXPECT_THROW(runBootstrap(other), ConfigError);
+}
+
+TEST_F(BootstrapRun, AShardTheIndexMiscountsIsAnError) {
+  runBootstrap(job("bs"));
+  const auto index = dir_ / "bs" / "index.json";
+  std::ifstream in(index);
+  nlohmann::json j = nlohmann::json::parse(in);
+  in.close();
+  j["shards"][0]["count"] = 2;
+  std::ofstream(index) << j.dump();
+  EXPECT_THROW(readBootstrapSet(dir_ / "bs"), BootstrapError);
 }
 
 }  // namespace

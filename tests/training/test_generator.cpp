@@ -1,10 +1,10 @@
-// Tests of the SocNav1-style scenario generator (training/generator.hpp) and of the `generate`
-// subcommand (tools/cmd_generate.cpp).
+// Tests of the SocNav1-style scenario generator (training/generator.hpp), with the scene files
+// `sngnn2d generate` writes (writeSceneFile).
 #include <gtest/gtest.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <boost/geometry.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/geometries/polygon.hpp>
@@ -15,13 +15,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <set>
 #include <string>
 #include <vector>
 
-#include "commands.hpp"  // tools/: registerGenerate (SNGNN2D_HAVE_TRAINING)
+#include "sngnn2d/base/file_io.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/socnav1.hpp"
 #include "sngnn2d/training/generator.hpp"
@@ -219,6 +220,57 @@ TEST(Generator, SceneSeedMixesSeedAndIndex) {
     for (std::uint64_t k = 0; k < 50; ++k) seeds.insert(sceneSeed(s, k));
   }
   EXPECT_EQ(seeds.size(), 20u * 50u);
+}
+
+// A fingerprint of every number of 200 scenes (bit patterns, ids, counts), pinned to the value
+// the generator gave before it moved onto base's Rng and wrapAngle: the scenes of a seed are a
+// contract (bootstrapped sets, published figures), so any change to the streams shows here.
+std::uint64_t fingerprint(std::uint64_t seed, std::uint64_t first, std::uint64_t count,
+                          const GeneratorOptions& options) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a over little-endian bytes
+  const auto mix = [&](std::uint64_t v) {
+    for (int k = 0; k < 8; ++k) {
+      h ^= (v >> (8 * k)) & 0xff;
+      h *= 0x100000001b3ULL;
+    }
+  };
+  const auto mixd = [&](double d) { mix(std::bit_cast<std::uint64_t>(d)); };
+  for (std::uint64_t i = first; i < first + count; ++i) {
+    const Scene s = generateScene(seed, i, options);
+    mix(s.humans.size());
+    for (const Human& p : s.humans) {
+      mix(p.id);
+      mixd(p.x);
+      mixd(p.y);
+      mixd(p.yaw);
+    }
+    mix(s.objects.size());
+    for (const Object& p : s.objects) {
+      mix(p.id);
+      mixd(p.x);
+      mixd(p.y);
+      mixd(p.yaw);
+    }
+    mix(s.room.size());
+    for (const Point2& p : s.room) {
+      mixd(p.x());
+      mixd(p.y());
+    }
+    mix(s.interactions.size());
+    for (const Interaction& it : s.interactions) {
+      mix(it.a);
+      mix(it.b);
+    }
+  }
+  return h;
+}
+
+TEST(Generator, ScenesAreBitForBitThoseOfEarlierVersions) {
+  EXPECT_EQ(fingerprint(7, 0, 200, {}), 0x94d2968744cf769fULL);
+  GeneratorOptions socnav1_rooms;  // `sngnn2d generate --room-style socnav1`
+  socnav1_rooms.reject_plain_rectangles = true;
+  socnav1_rooms.subtract_probability = 0.1;
+  EXPECT_EQ(fingerprint(2024, 1000, 200, socnav1_rooms), 0xd18409d24c9d38e7ULL);
 }
 
 TEST(Generator, RejectsUnusableOptions) {
@@ -439,7 +491,7 @@ TEST_F(GeneratorStats, EveryPartnerLiesAheadOfItsHumanAndFacesIt) {
   EXPECT_GT(object_links, 500);
 }
 
-// ---- The `generate` subcommand ------------------------------------------------------------
+// ---- Scene files (what `sngnn2d generate` writes) ------------------------------------------
 
 class TempFile {
  public:
@@ -457,15 +509,6 @@ class TempFile {
   std::filesystem::path path_;
 };
 
-int runCli(const std::string& command_line) {
-  CLI::App app("sngnn2d");
-  int exit_code = -1;
-  cli::registerGenerate(app, exit_code);
-  app.require_subcommand(1);
-  app.parse(command_line, false);
-  return exit_code;
-}
-
 std::vector<std::string> readLines(const std::filesystem::path& path) {
   std::ifstream in(path);
   std::vector<std::string> lines;
@@ -473,11 +516,16 @@ std::vector<std::string> readLines(const std::filesystem::path& path) {
   return lines;
 }
 
-TEST(GenerateCommand, WritesJsonLinesThatParseBackIntoTheGeneratedScenes) {
+TEST(SceneFile, WritesJsonLinesThatParseBackIntoTheGeneratedScenes) {
   TempFile file("sngnn2d-generate-test.jsonl");
   constexpr std::uint64_t start = 40, count = 60;
-  ASSERT_EQ(runCli("generate --count 60 --seed 7 --start-index 40 --out " + file.path().string()),
-            0);
+  std::uint64_t last_written = 0;
+  writeSceneFile(file.path(), 7, start, count, {}, [&](std::uint64_t written, std::uint64_t n) {
+    EXPECT_EQ(written, last_written + 1);
+    EXPECT_EQ(n, count);
+    last_written = written;
+  });
+  EXPECT_EQ(last_written, count);
   const std::vector<std::string> lines = readLines(file.path());
   ASSERT_EQ(lines.size(), count);
   for (std::uint64_t i = 0; i < count; ++i) {
@@ -488,11 +536,11 @@ TEST(GenerateCommand, WritesJsonLinesThatParseBackIntoTheGeneratedScenes) {
   }
 }
 
-TEST(GenerateCommand, PiecesConcatenateToTheWhole) {
+TEST(SceneFile, PiecesConcatenateToTheWhole) {
   TempFile whole("sngnn2d-generate-whole.jsonl");
   TempFile part("sngnn2d-generate-part.jsonl");
-  ASSERT_EQ(runCli("generate --count 10 --seed 3 --out " + whole.path().string()), 0);
-  ASSERT_EQ(runCli("generate --count 4 --seed 3 --start-index 6 --out " + part.path().string()), 0);
+  writeSceneFile(whole.path(), 3, 0, 10);
+  writeSceneFile(part.path(), 3, 6, 4);
   const auto a = readLines(whole.path());
   const auto b = readLines(part.path());
   ASSERT_EQ(a.size(), 10u);
@@ -500,8 +548,12 @@ TEST(GenerateCommand, PiecesConcatenateToTheWhole) {
   for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(a[6 + i], b[i]);
 }
 
-TEST(GenerateCommand, FailsWithExitCodeOneOnAnUnwritableFile) {
-  EXPECT_EQ(runCli("generate --count 1 --seed 1 --out /nonexistent-dir/x.jsonl"), 1);
+TEST(SceneFile, RejectsAnUnwritableFileAndAnOverflowingRange) {
+  EXPECT_THROW(writeSceneFile("/nonexistent-dir/x.jsonl", 1, 0, 1), FileError);
+  TempFile file("sngnn2d-generate-overflow.jsonl");
+  EXPECT_THROW(writeSceneFile(file.path(), 1, std::numeric_limits<std::uint64_t>::max(), 2),
+               ConfigError);
+  EXPECT_FALSE(std::filesystem::exists(file.path()));  // nothing written
 }
 
 // ---- Against the real data ----------------------------------------------------------------

@@ -373,7 +373,7 @@ TEST(MseLoss, GradientMatchesFiniteDifferences) {
 
 // A real-size model (8 R-GCN layers, 2d: 18 -> 37 -> 73) with narrow widths and 2 bases, random
 // biases so that every tensor matters.
-Model narrowModel(const std::string& kind, Activation hidden, std::uint64_t seed) {
+Model narrowModel(ModelKind kind, Activation hidden, std::uint64_t seed) {
   ArchitectureOptions arch;
   arch.kind = kind;
   arch.hidden_widths = {4, 3, 4, 3, 4, 3, 4};
@@ -425,7 +425,7 @@ void checkNetworkGradient(const Model& m, const Sample& sample, std::size_t per_
 }
 
 TEST(NetworkGradient, MatchesFiniteDifferences2d) {
-  const Model m = narrowModel("2d", Activation::Elu, 21);
+  const Model m = narrowModel(ModelKind::Map2D, Activation::Elu, 21);
   std::mt19937 rng(22);
   const Graph g = GraphBuilder(GraphGeometry{}).build(randomScene(rng, 5, 3));
   std::vector<float> target(kMapCells);
@@ -434,7 +434,7 @@ TEST(NetworkGradient, MatchesFiniteDifferences2d) {
 }
 
 TEST(NetworkGradient, MatchesFiniteDifferences1d) {
-  const Model m = narrowModel("1d", Activation::Tanh, 23);
+  const Model m = narrowModel(ModelKind::Score1D, Activation::Tanh, 23);
   std::mt19937 rng(24);
   GraphGeometry geo;
   geo.with_grid = false;
@@ -445,7 +445,7 @@ TEST(NetworkGradient, MatchesFiniteDifferences1d) {
 // The float training path gives the double path's gradient to float accuracy, and the lattice
 // paths agree.
 TEST(NetworkGradient, FloatMatchesDoubleAndPathsAgree) {
-  const Model m = narrowModel("2d", Activation::Elu, 25);
+  const Model m = narrowModel(ModelKind::Map2D, Activation::Elu, 25);
   std::mt19937 rng(26);
   const Graph g = GraphBuilder(GraphGeometry{}).build(randomScene(rng, 4, 2));
   std::vector<float> target(kMapCells);

@@ -2,14 +2,20 @@
 // rated scenes, a bootstrapped set of generated scenes sampled from it, SNGNN-2D on that set.
 // Each training must lower its dev loss by a stated factor and leave a model file that loads in
 // the engine. Skips with a message when SocNav1 is absent.
+// Then the trainers' recipe (TrainJob, runTraining: what `sngnn2d train-1d`/`train-2d` run) on
+// generated data, which needs nothing but the library.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "sngnn2d/engine.hpp"
+#include "sngnn2d/errors.hpp"
 #include "sngnn2d/socnav1.hpp"
 #include "sngnn2d/training/bootstrap.hpp"
+#include "sngnn2d/training/eval.hpp"
 #include "sngnn2d/training/fit.hpp"
 #include "sngnn2d/training/generator.hpp"
 
@@ -99,6 +105,123 @@ TEST(TrainingPipeline, TinyEndToEndRunLowersDevLossAndShipsLoadableModels) {
   const MapF map = engine.infer(dev2.scenes[0]);
   EXPECT_EQ(map.rows(), kMapSize);
   std::filesystem::remove_all(work);
+}
+
+// ---- The trainers' recipe on generated data --------------------------------------------------
+
+class TrainRecipe : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("sngnn2d_recipe_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // Generated scenes rated by how many humans they hold (a learnable score).
+  std::filesystem::path ratedFile(const std::string& name, std::uint64_t first, std::size_t n) {
+    std::vector<Scene> scenes = generateScenes(13, first, n);
+    for (Scene& s : scenes) s.score = 100.0 / (1.0 + static_cast<double>(s.humans.size()));
+    const auto path = dir_ / name;
+    writeSocNav1File(path, scenes);
+    return path;
+  }
+
+  TrainJob tinyJob(ModelKind kind) const {
+    TrainJob job;
+    job.kind = kind;
+    job.out_dir = dir_ / "run";
+    job.arch.hidden_widths = {6, 6};
+    job.arch.gnn_out_channels = 4;
+    job.arch.deconv1_channels = 4;
+    job.epochs = 2;
+    job.batch = 4;
+    job.threads = 2;
+    job.lr = 3e-3;
+    return job;
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(TrainRecipe, OneDRunReportsTheEnginesFiguresOnBestModelAndResumes) {
+  TrainJob job = tinyJob(ModelKind::Score1D);
+  job.train = ratedFile("train.jsonl", 0, 12);
+  job.dev = ratedFile("dev.jsonl", 100, 6);
+  const TrainData data = loadTrainData(job);
+  EXPECT_EQ(data.train.size(), 24u);  // mirrored
+  EXPECT_EQ(data.dev.size(), 6u);
+  EXPECT_EQ(data.skipped_train, 0u);
+  const Model init = initialModel(job);
+  EXPECT_EQ(init.header.kind, ModelKind::Score1D);
+  EXPECT_EQ(init.header.name, "sngnn1d");
+  EXPECT_EQ(init.header.version, "train-1d-seed-1");
+  EXPECT_EQ(init.header.metadata.at("trained_on"), job.train.string());
+
+  const TrainSummary s = runTraining(job, data, init);
+  EXPECT_EQ(s.fit.epochs_run, 2);
+  EXPECT_EQ(s.model, job.out_dir / "best.model");
+  const Engine engine(loadModel(s.model));
+  EXPECT_TRUE(engine.header().trained);
+  EXPECT_EQ(s.dev_mse, engineMse(engine, data.dev));
+  // The training figure is on the scenes as rated, not their mirrored copies.
+  EXPECT_EQ(s.train_mse, engineMse(engine, socnavDataset(job.train).data));
+  EXPECT_TRUE(std::filesystem::exists(job.out_dir / "last.ckpt"));
+  EXPECT_TRUE(std::filesystem::exists(job.out_dir / "log.jsonl"));
+
+  // Run again: the checkpoint says the run is finished, so nothing changes.
+  const TrainSummary again = runTraining(job, data, initialModel(job));
+  EXPECT_EQ(again.fit.epochs_run, 2);
+  EXPECT_EQ(again.dev_mse, s.dev_mse);
+  EXPECT_EQ(again.train_mse, s.train_mse);
+}
+
+TEST_F(TrainRecipe, TwoDRunOnABootstrappedSetAndWhatIsRefused) {
+  BootstrapJob bs;
+  ArchitectureOptions a1;
+  a1.kind = ModelKind::Score1D;
+  a1.hidden_widths = {6, 6};
+  bs.model = initRandomModel(a1, 2);
+  bs.shard_size = 4;
+  bs.threads = 2;
+  for (const char* split : {"train", "dev"}) {
+    writeSceneFile(dir_ / (std::string(split) + ".jsonl"), 17, split[0] == 't' ? 0 : 50, 6);
+    bs.scenes_file = dir_ / (std::string(split) + ".jsonl");
+    bs.out_dir = dir_ / split;
+    runBootstrap(bs);
+  }
+  TrainJob job = tinyJob(ModelKind::Map2D);
+  job.train = dir_ / "train";
+  job.dev = dir_ / "dev";
+  job.epochs = 1;
+  job.limit = 5;
+  const TrainData data = loadTrainData(job);
+  EXPECT_EQ(data.train.size(), 5u);
+  EXPECT_EQ(data.dev.size(), 6u);
+  const TrainSummary s = runTraining(job, data, initialModel(job));
+  const Engine engine(loadModel(s.model));
+  EXPECT_EQ(engine.header().kind, ModelKind::Map2D);
+  EXPECT_EQ(s.train_mse, engineMse(engine, data.train));
+  EXPECT_EQ(s.dev_mse, engineMse(engine, data.dev));
+
+  // A 1d model to start a 2d run from, options out of range, data of the other kind.
+  saveModel(bs.model, dir_ / "one_d.model");
+  TrainJob bad = job;
+  bad.init = dir_ / "one_d.model";
+  EXPECT_THROW(initialModel(bad), ConfigError);
+  bad.init = dir_ / "missing.model";
+  EXPECT_THROW(initialModel(bad), ModelFileError);
+  bad = job;
+  bad.epochs = 0;
+  EXPECT_THROW(loadTrainData(bad), ConfigError);
+  bad = job;
+  bad.lr = -1.0;
+  EXPECT_THROW(bad.validate(), ConfigError);
+  bad = job;
+  bad.kind = ModelKind::Score1D;  // a bootstrap folder is not a SocNav1 file
+  EXPECT_THROW(loadTrainData(bad), std::runtime_error);
 }
 
 }  // namespace

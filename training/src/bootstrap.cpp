@@ -1,11 +1,21 @@
+// MapSampler, the shard and index formats, and the resumable driver runBootstrap()
+// (bootstrap.hpp).
 #include "sngnn2d/training/bootstrap.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <cstring>
-#include <fstream>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <stdexcept>
 
+#include "sngnn2d/base/byte_io.hpp"
+#include "sngnn2d/base/check.hpp"
+#include "sngnn2d/base/file_io.hpp"
+#include "sngnn2d/base/parallel.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/socnav1.hpp"
 
@@ -17,14 +27,9 @@ constexpr int kPositionColumns[3] = {feature::kHuman, feature::kObject, feature:
 
 constexpr char kShardMagic[8] = {'S', 'N', 'G', 'N', 'N', 'B', 'S', '1'};
 constexpr std::uint32_t kShardVersion = 1;
-
-void putU32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (int k = 0; k < 4; ++k) out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
-}
-std::uint32_t getU32(const std::uint8_t* p) {
-  return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
-         static_cast<std::uint32_t>(p[2]) << 16 | static_cast<std::uint32_t>(p[3]) << 24;
-}
+constexpr std::size_t kShardHeaderBytes = 20;            // magic, version, count, map side
+constexpr std::uint32_t kMaxSceneJsonBytes = 64u << 20;  // one scene's SocNav1 JSON
+constexpr std::uintmax_t kMaxIndexBytes = 64u << 20;
 
 }  // namespace
 
@@ -125,90 +130,305 @@ void MapSampler::sample(const Scene& scene, MapF& out) {
   }
 }
 
+// ---- Shards and the index --------------------------------------------------------------------
+
+BootstrapFormatError::BootstrapFormatError(const std::string& where, std::filesystem::path file,
+                                           std::string found)
+    : BootstrapError(where + ": '" + file.string() + "': format tag " +
+                     (found.empty() ? std::string("missing") : "\"" + found + "\"") +
+                     ", expected \"" + std::string(kBootstrapFormat) + "\""),
+      file_(std::move(file)),
+      found_(std::move(found)) {}
+
+void writeShard(const std::filesystem::path& path, const std::vector<BootstrapSample>& samples) {
+  ByteWriter w;
+  w.raw(kShardMagic, sizeof kShardMagic);
+  w.u32(kShardVersion);
+  w.u32(static_cast<std::uint32_t>(samples.size()));
+  w.u32(kMapSize);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const BootstrapSample& s = samples[k];
+    if (s.map.rows() != kMapSize || s.map.cols() != kMapSize) {
+      throw ConfigError("writeShard: sample " + std::to_string(k) + " (scene " +
+                        std::to_string(s.scene_index) + "): the map is " +
+                        std::to_string(s.map.rows()) + " x " + std::to_string(s.map.cols()) +
+                        ", expected 73 x 73");
+    }
+    w.u32(s.scene_index);
+    w.str(toSocNav1(s.scene));
+    w.f32s(std::span<const float>(s.map.data(), kMapCells));
+  }
+  w.crc();
+  writeFileAtomic(path, w.bytes());
+}
+
+std::vector<BootstrapSample> readShard(const std::filesystem::path& path) {
+  const std::string where = "readShard: '" + path.string() + "'";
+  const auto fail = [&](const std::string& m) { throw BootstrapError(where + ": " + m); };
+  const std::vector<std::uint8_t> bytes = readFileBytes(path);
+  if (bytes.size() < kShardHeaderBytes + 4) fail("too short");
+  if (std::memcmp(bytes.data(), kShardMagic, sizeof kShardMagic) != 0) {
+    fail("bad magic, not a bootstrap shard");
+  }
+  const std::size_t end = bytes.size() - 4;  // the CRC follows the payload
+  ByteReader<BootstrapError> r(std::span<const std::uint8_t>(bytes.data(), end), where);
+  r.bytes(sizeof kShardMagic, "magic");
+  const std::uint32_t version = r.u32("version");
+  if (version != kShardVersion) {
+    fail("version " + std::to_string(version) + ", expected " + std::to_string(kShardVersion));
+  }
+  ByteReader<BootstrapError> tail(std::span<const std::uint8_t>(bytes).subspan(end), where);
+  if (crc32(bytes.data(), end) != tail.u32("CRC")) fail("checksum mismatch");
+  const std::uint32_t count = r.u32("count");
+  const std::uint32_t side = r.u32("map side");
+  if (side != kMapSize) fail("map side " + std::to_string(side) + " is not 73");
+  std::vector<BootstrapSample> samples;
+  for (std::uint32_t k = 0; k < count; ++k) {
+    BootstrapSample s;
+    s.scene_index = r.u32("scene index");
+    const std::string json = r.str(kMaxSceneJsonBytes, "scene JSON");
+    const std::vector<float> map = r.f32s(kMapCells, "map");
+    try {
+      s.scene = parseSocNav1(json);
+    } catch (const std::exception& e) {
+      fail("sample " + std::to_string(k) + " (scene " + std::to_string(s.scene_index) +
+           "): " + e.what());
+    }
+    s.map.resize(kMapSize, kMapSize);
+    std::copy(map.begin(), map.end(), s.map.data());
+    samples.push_back(std::move(s));
+  }
+  if (r.remaining() != 0) fail(std::to_string(r.remaining()) + " trailing bytes");
+  return samples;
+}
+
 std::string shardName(std::size_t k) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "shard-%05zu.bin", k);
   return buf;
 }
 
-void writeShard(const std::filesystem::path& path, const std::vector<BootstrapSample>& samples) {
-  std::vector<std::uint8_t> out(kShardMagic, kShardMagic + 8);
-  putU32(out, kShardVersion);
-  putU32(out, static_cast<std::uint32_t>(samples.size()));
-  putU32(out, kMapSize);
-  for (const BootstrapSample& s : samples) {
-    if (s.map.rows() != kMapSize || s.map.cols() != kMapSize) {
-      throw std::runtime_error("writeShard: a map is not 73 x 73");
-    }
-    putU32(out, s.scene_index);
-    const std::string json = toSocNav1(s.scene);
-    putU32(out, static_cast<std::uint32_t>(json.size()));
-    out.insert(out.end(), json.begin(), json.end());
-    const auto* bytes = reinterpret_cast<const std::uint8_t*>(s.map.data());
-    out.insert(out.end(), bytes, bytes + sizeof(float) * kMapCells);  // little-endian host
-  }
-  putU32(out, crc32(out.data(), out.size()));
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(out.data()), static_cast<std::streamsize>(out.size()));
-    if (!f) throw std::runtime_error("writeShard: cannot write '" + tmp.string() + "'");
-  }
-  std::filesystem::rename(tmp, path);
-}
+namespace {
 
-std::vector<BootstrapSample> readShard(const std::filesystem::path& path) {
-  const auto fail = [&](const std::string& m) {
-    throw std::runtime_error("readShard: '" + path.string() + "': " + m);
-  };
-  std::ifstream f(path, std::ios::binary);
-  if (!f) fail("cannot open");
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)),
-                                  std::istreambuf_iterator<char>());
-  if (bytes.size() < 24) fail("too short");
-  if (std::memcmp(bytes.data(), kShardMagic, 8) != 0) fail("bad magic, not a bootstrap shard");
-  if (getU32(&bytes[8]) != kShardVersion)
-    fail("version " + std::to_string(getU32(&bytes[8])) + ", expected 1");
-  if (crc32(bytes.data(), bytes.size() - 4) != getU32(&bytes[bytes.size() - 4]))
-    fail("checksum mismatch");
-  const std::uint32_t count = getU32(&bytes[12]);
-  if (getU32(&bytes[16]) != kMapSize) fail("map side is not 73");
-  std::vector<BootstrapSample> samples;
-  std::size_t pos = 20;
-  const std::size_t end = bytes.size() - 4;
-  for (std::uint32_t k = 0; k < count; ++k) {
-    if (pos + 8 > end) fail("truncated sample header");
-    BootstrapSample s;
-    s.scene_index = getU32(&bytes[pos]);
-    const std::uint32_t len = getU32(&bytes[pos + 4]);
-    pos += 8;
-    if (len > end - pos || sizeof(float) * kMapCells > end - pos - len) fail("truncated sample");
-    s.scene = parseSocNav1(std::string_view(reinterpret_cast<const char*>(&bytes[pos]), len));
-    pos += len;
-    s.map.resize(kMapSize, kMapSize);
-    std::memcpy(s.map.data(), &bytes[pos], sizeof(float) * kMapCells);
-    pos += sizeof(float) * kMapCells;
-    samples.push_back(std::move(s));
-  }
-  if (pos != end) fail("trailing bytes");
-  return samples;
-}
-
-std::vector<BootstrapSample> readBootstrapSet(const std::filesystem::path& dir) {
-  std::ifstream f(dir / "index.json");
-  if (!f) throw std::runtime_error("readBootstrapSet: no index.json in '" + dir.string() + "'");
+// index.json of a bootstrap folder, its format tag checked.
+nlohmann::json readIndex(const std::filesystem::path& file, const std::string& where) {
+  const std::vector<std::uint8_t> bytes = readFileBytes(file, kMaxIndexBytes);
   nlohmann::json index;
   try {
-    f >> index;
+    index = nlohmann::json::parse(bytes.begin(), bytes.end());
   } catch (const std::exception& e) {
-    throw std::runtime_error("readBootstrapSet: index.json: " + std::string(e.what()));
+    throw BootstrapError(where + ": '" + file.string() + "' is not JSON: " + e.what());
+  }
+  if (!index.is_object()) {
+    throw BootstrapError(where + ": '" + file.string() + "' is not a JSON object");
+  }
+  const auto tag = index.find("format");
+  const std::string found = tag != index.end() && tag->is_string() ? tag->get<std::string>() : "";
+  if (found != kBootstrapFormat) throw BootstrapFormatError(where, file, found);
+  return index;
+}
+
+// index[key] as an unsigned count, or BootstrapError naming the file and the key.
+std::size_t indexCount(const nlohmann::json& object, const char* key,
+                       const std::filesystem::path& file, const std::string& where) {
+  const auto it = object.find(key);
+  if (it == object.end() || !it->is_number_unsigned()) {
+    throw BootstrapError(where + ": '" + file.string() + "': \"" + key +
+                         "\" is missing or not a count");
+  }
+  return it->get<std::size_t>();
+}
+
+}  // namespace
+
+std::vector<BootstrapSample> readBootstrapSet(const std::filesystem::path& dir) {
+  const std::string where = "readBootstrapSet";
+  const std::filesystem::path file = dir / "index.json";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    throw BootstrapError(where + ": no index.json in '" + dir.string() + "'");
+  }
+  const nlohmann::json index = readIndex(file, where);
+  const auto shards = index.find("shards");
+  if (shards == index.end() || !shards->is_array()) {
+    throw BootstrapError(where + ": '" + file.string() + "': \"shards\" is missing or not a list");
   }
   std::vector<BootstrapSample> all;
-  for (const auto& shard : index.at("shards")) {
-    auto part = readShard(dir / shard.at("file").get<std::string>());
+  for (const nlohmann::json& shard : *shards) {
+    const auto name = shard.is_object() ? shard.find("file") : shard.end();
+    if (!shard.is_object() || name == shard.end() || !name->is_string() ||
+        std::filesystem::path(name->get<std::string>()).filename() != name->get<std::string>()) {
+      throw BootstrapError(where + ": '" + file.string() +
+                           "': a shard entry without a file name: " + shard.dump());
+    }
+    const std::size_t count = indexCount(shard, "count", file, where);
+    std::vector<BootstrapSample> part = readShard(dir / name->get<std::string>());
+    if (part.size() != count) {
+      throw BootstrapError(where + ": '" + (dir / name->get<std::string>()).string() + "' holds " +
+                           std::to_string(part.size()) + " samples, index.json says " +
+                           std::to_string(count));
+    }
     for (auto& s : part) all.push_back(std::move(s));
   }
   return all;
+}
+
+// ---- The resumable driver -------------------------------------------------------------------
+
+void BootstrapJob::validate() const {
+  constexpr const char* kWhere = "BootstrapJob";
+  if (model.header.kind != ModelKind::Score1D) {
+    throw ConfigError("BootstrapJob: model '" + model.header.name + "' is a " +
+                      toString(model.header.kind) + " model; the bootstrap samples a 1d model");
+  }
+  check::that(shard_size >= 1, kWhere, "shard_size", static_cast<double>(shard_size),
+              "must be >= 1");
+  check::that(threads >= 0, kWhere, "threads", threads, "must be >= 0 (0: all cores)");
+  check::that(batch >= 1, kWhere, "batch", batch, "must be >= 1");
+}
+
+double BootstrapProgress::scenesPerSecond() const {
+  return sampled > 0 ? static_cast<double>(sampled) / std::max(seconds, 1e-9) : 0.0;
+}
+
+double BootstrapProgress::etaSeconds() const {
+  const double rate = scenesPerSecond();
+  return rate > 0.0 && done() < total ? static_cast<double>(total - done()) / rate : 0.0;
+}
+
+BootstrapResult runBootstrap(const BootstrapJob& job, ProgressCallback progress) {
+  using Clock = std::chrono::steady_clock;
+  const std::string where = "runBootstrap";
+  job.validate();
+  const std::vector<SocNav1Record> records = readSocNav1File(job.scenes_file);
+  std::filesystem::create_directories(job.out_dir);
+  const std::size_t n = records.size();
+  const std::size_t size = job.shard_size;
+  const std::size_t shards = (n + size - 1) / size;
+  const auto firstOf = [&](std::size_t k) { return k * size; };
+  const auto endOf = [&](std::size_t k) { return std::min(n, (k + 1) * size); };
+
+  BootstrapResult result;
+  result.total = n;
+  result.shards = shards;
+  result.index = job.out_dir / "index.json";
+  BootstrapProgress state;
+  state.total = n;
+  std::mutex mutex;  // guards state, done, counts, the index file and progress calls
+  const auto report = [&](BootstrapProgress::Kind kind, std::string message) {
+    if (!progress) return;
+    BootstrapProgress p = state;
+    p.kind = kind;
+    p.message = std::move(message);
+    progress(p);
+  };
+
+  // An earlier run in this folder must be of this format and these settings.
+  std::error_code ec;
+  if (std::filesystem::exists(result.index, ec)) {
+    const nlohmann::json old = readIndex(result.index, where);
+    const std::size_t old_n = indexCount(old, "num_scenes", result.index, where);
+    const std::size_t old_size = indexCount(old, "shard_size", result.index, where);
+    if (old_n != n || old_size != size) {
+      throw BootstrapError(where + ": '" + result.index.string() + "' is of a run with " +
+                           std::to_string(old_n) + " scenes in shards of " +
+                           std::to_string(old_size) + ", this one has " + std::to_string(n) +
+                           " scenes in shards of " + std::to_string(size) +
+                           ": use another folder or the same settings");
+    }
+  }
+
+  // Shards already there are kept when they read back whole and hold scenes of their slot.
+  std::vector<std::size_t> counts(shards, 0);
+  std::vector<bool> done(shards, false);
+  std::vector<std::size_t> pending;
+  for (std::size_t k = 0; k < shards; ++k) {
+    const std::filesystem::path path = job.out_dir / shardName(k);
+    if (std::filesystem::exists(path, ec)) {
+      try {
+        const std::vector<BootstrapSample> kept = readShard(path);
+        for (const BootstrapSample& s : kept) {
+          if (s.scene_index < firstOf(k) || s.scene_index >= endOf(k)) {
+            throw BootstrapError("scene " + std::to_string(s.scene_index) +
+                                 " does not belong to this shard");
+          }
+        }
+        counts[k] = kept.size();
+        done[k] = true;
+        state.resumed += endOf(k) - firstOf(k);
+        continue;
+      } catch (const std::exception& e) {
+        report(BootstrapProgress::Kind::ShardRedone, "redoing " + path.string() + ": " + e.what());
+      }
+    }
+    pending.push_back(k);
+  }
+  result.resumed = state.resumed;
+  if (state.resumed > 0) report(BootstrapProgress::Kind::Resuming, "");
+
+  const std::string model_name = job.model.header.name + " " + job.model.header.version;
+  const auto writeIndex = [&] {  // called with the mutex held
+    nlohmann::json index;
+    index["format"] = std::string(kBootstrapFormat);
+    index["scenes_file"] = job.scenes_file.string();
+    index["model"] = model_name;
+    index["num_scenes"] = n;
+    index["shard_size"] = size;
+    index["shards"] = nlohmann::json::array();
+    for (std::size_t k = 0; k < shards; ++k) {
+      if (done[k]) index["shards"].push_back({{"file", shardName(k)}, {"count", counts[k]}});
+    }
+    writeFileAtomic(result.index, index.dump(1) + "\n");
+  };
+
+  const int threads = job.threads > 0 ? job.threads : defaultThreadCount();
+  result.threads = static_cast<int>(std::min<std::size_t>(
+      static_cast<std::size_t>(threads), std::max<std::size_t>(pending.size(), 1)));
+  std::vector<std::unique_ptr<MapSampler>> samplers(static_cast<std::size_t>(threads));
+  samplers[0] = std::make_unique<MapSampler>(job.model, job.batch);  // model errors come first
+  const auto start = Clock::now();
+  const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  parallelFor(threads, pending.size(), [&](int worker, std::size_t task) {
+    const std::size_t k = pending[task];
+    auto& sampler = samplers[static_cast<std::size_t>(worker)];
+    if (!sampler) sampler = std::make_unique<MapSampler>(job.model, job.batch);
+    std::vector<BootstrapSample> samples;
+    std::size_t bad = 0;
+    for (std::size_t i = firstOf(k); i < endOf(k); ++i) {
+      const SocNav1Record& rec = records[i];
+      try {
+        if (!rec.scene) throw ParseError(rec.error);
+        BootstrapSample s;
+        s.scene_index = static_cast<std::uint32_t>(i);
+        s.scene = *rec.scene;
+        sampler->sample(s.scene, s.map);
+        samples.push_back(std::move(s));
+      } catch (const std::exception& e) {  // ParseError, InvalidSceneError
+        std::lock_guard<std::mutex> lock(mutex);
+        report(BootstrapProgress::Kind::SceneSkipped, job.scenes_file.string() + ":" +
+                                                          std::to_string(rec.line_number) +
+                                                          ": skipped: " + e.what());
+        ++bad;
+      }
+    }
+    writeShard(job.out_dir / shardName(k), samples);
+    std::lock_guard<std::mutex> lock(mutex);
+    done[k] = true;
+    counts[k] = samples.size();
+    state.sampled += endOf(k) - firstOf(k);
+    state.failed += bad;
+    state.seconds = elapsed();
+    writeIndex();
+    report(BootstrapProgress::Kind::ShardWritten, "");
+  });
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    writeIndex();  // also when every shard was kept
+  }
+  result.sampled = state.sampled;
+  result.failed = state.failed;
+  result.seconds = elapsed();
+  return result;
 }
 
 }  // namespace sngnn2d::training

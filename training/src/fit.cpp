@@ -7,8 +7,13 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <utility>
 
+#include "sngnn2d/base/check.hpp"
+#include "sngnn2d/base/parallel.hpp"
+#include "sngnn2d/engine.hpp"
 #include "sngnn2d/errors.hpp"
+#include "sngnn2d/training/eval.hpp"
 #include "sngnn2d/types.hpp"
 
 namespace sngnn2d::training {
@@ -51,13 +56,12 @@ void checkData(const Dataset& d, const char* which) {
 }  // namespace
 
 void FitOptions::validate() const {
-  if (epochs < 1)
-    throw ConfigError("FitOptions: epochs = " + std::to_string(epochs) + " must be >= 1");
-  if (batch_size < 1)
-    throw ConfigError("FitOptions: batch_size = " + std::to_string(batch_size) + " must be >= 1");
-  if (patience < 1)
-    throw ConfigError("FitOptions: patience = " + std::to_string(patience) + " must be >= 1");
-  if (!(max_seconds >= 0)) throw ConfigError("FitOptions: max_seconds must be >= 0");
+  constexpr const char* kWhere = "FitOptions";
+  check::that(epochs >= 1, kWhere, "epochs", epochs, "must be >= 1");
+  check::that(batch_size >= 1, kWhere, "batch_size", batch_size, "must be >= 1");
+  check::that(patience >= 1, kWhere, "patience", patience, "must be >= 1");
+  check::nonNegative(min_delta, kWhere, "min_delta");
+  check::nonNegative(max_seconds, kWhere, "max_seconds");
   if (out_dir.empty()) throw ConfigError("FitOptions: out_dir is empty");
 }
 
@@ -174,6 +178,117 @@ FitResult fit(Trainer& trainer, const GraphBuilder& builder, const Dataset& trai
   result.best_dev_loss = best;
   result.seconds = secondsSince(start);
   return result;
+}
+
+// ---- The trainers' recipe -------------------------------------------------------------------
+
+std::string TrainJob::name() const {
+  return kind == ModelKind::Map2D ? "train-2d" : "train-1d";
+}
+
+void TrainJob::validate() const {
+  constexpr const char* kWhere = "TrainJob";
+  check::that(epochs >= 1, kWhere, "epochs", epochs, "must be >= 1");
+  check::that(batch >= 1, kWhere, "batch", batch, "must be >= 1");
+  check::that(patience >= 1, kWhere, "patience", patience, "must be >= 1");
+  check::positive(lr, kWhere, "lr");
+  check::nonNegative(min_lr, kWhere, "min_lr");
+  check::nonNegative(weight_decay, kWhere, "weight_decay");
+  check::nonNegative(max_grad_norm, kWhere, "max_grad_norm");
+  check::nonNegative(max_minutes, kWhere, "max_minutes");
+  check::inRange(threads, 0, 256, kWhere, "threads");
+  if (out_dir.empty()) throw ConfigError("TrainJob: out_dir is empty");
+}
+
+TrainData loadTrainData(const TrainJob& job) {
+  job.validate();
+  TrainData d;
+  if (job.kind == ModelKind::Map2D) {
+    d.train = bootstrapDataset(job.train, job.limit);
+    d.dev = bootstrapDataset(job.dev);
+  } else {
+    SocNav1Dataset train = socnavDataset(job.train, job.mirror, job.limit);
+    SocNav1Dataset dev = socnavDataset(job.dev);
+    d.train = std::move(train.data);
+    d.dev = std::move(dev.data);
+    d.skipped_train = train.skipped;
+    d.skipped_dev = dev.skipped;
+  }
+  for (const auto& [set, path] : {std::pair{&d.train, &job.train}, std::pair{&d.dev, &job.dev}}) {
+    if (set->size() == 0) {
+      throw ConfigError("loadTrainData: '" + path->string() + "' holds no usable " +
+                        (job.kind == ModelKind::Map2D ? "samples" : "rated scenes"));
+    }
+  }
+  return d;
+}
+
+Model initialModel(const TrainJob& job) {
+  Model init;
+  if (!job.init.empty()) {
+    init = loadModel(job.init);
+    if (init.header.kind != job.kind) {
+      throw ConfigError("initialModel: '" + job.init.string() + "' is a " +
+                        toString(init.header.kind) + " model; " + job.name() + " needs a " +
+                        toString(job.kind) + " model");
+    }
+  } else {
+    ArchitectureOptions arch = job.arch;
+    arch.kind = job.kind;
+    init = initRandomModel(arch, job.seed);
+  }
+  init.header.name = job.kind == ModelKind::Map2D ? "sngnn2d" : "sngnn1d";
+  init.header.version = job.name() + "-seed-" + std::to_string(job.seed);
+  init.header.metadata["trained_on"] = job.train.string();
+  init.header.metadata["note"] = "";
+  return init;
+}
+
+TrainSummary runTraining(const TrainJob& job, const TrainData& data, const Model& initial) {
+  job.validate();
+  if (initial.header.kind != job.kind) {
+    throw ConfigError("runTraining: the initial model is a " + toString(initial.header.kind) +
+                      " model; " + job.name() + " needs a " + toString(job.kind) + " model");
+  }
+  TrainerOptions opt;
+  opt.threads = job.threads > 0 ? job.threads : std::min(defaultThreadCount(), 256);
+  opt.seed = job.seed;
+  opt.adam.weight_decay = job.weight_decay;
+  opt.max_grad_norm = job.max_grad_norm;
+  const std::uint64_t batch = static_cast<std::uint64_t>(job.batch);
+  const std::uint64_t per_epoch = (data.train.size() + batch - 1) / batch;
+  opt.schedule.kind = LrSchedule::Kind::Cosine;
+  opt.schedule.base_lr = job.lr;
+  opt.schedule.min_lr = std::min(job.min_lr, job.lr);
+  opt.schedule.warmup_steps = std::min<std::uint64_t>(per_epoch, 500);
+  opt.schedule.total_steps = per_epoch * static_cast<std::uint64_t>(job.epochs) + 1;
+  Trainer trainer(initial, opt);
+  const GraphBuilder builder(graphGeometryOf(initial.header));
+  FitOptions fo;
+  fo.epochs = job.epochs;
+  fo.batch_size = job.batch;
+  fo.patience = job.patience;
+  fo.max_seconds = job.max_minutes * 60.0;
+  fo.out_dir = job.out_dir;
+  fo.name = job.name();
+  TrainSummary summary;
+  summary.fit = fit(trainer, builder, data.train, data.dev, fo);
+  // The final figures with the deployed path (the engine) on the best model; the 1d training
+  // figure on the scenes as rated, without their mirrored copies.
+  summary.model = job.out_dir / "best.model";
+  const Engine engine(loadModel(summary.model));
+  if (job.kind == ModelKind::Score1D && job.mirror) {
+    Dataset plain;
+    for (std::size_t i = 0; i < data.train.size(); i += 2) {  // scene, mirrored scene, ...
+      plain.scenes.push_back(data.train.scenes[i]);
+      plain.scores.push_back(data.train.scores[i]);
+    }
+    summary.train_mse = engineMse(engine, plain);
+  } else {
+    summary.train_mse = engineMse(engine, data.train);
+  }
+  summary.dev_mse = engineMse(engine, data.dev);
+  return summary;
 }
 
 }  // namespace sngnn2d::training

@@ -12,14 +12,19 @@
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/geometries/polygon.hpp>
 #include <cmath>
+#include <fstream>
+#include <limits>
 #include <numbers>
 #include <optional>
-#include <random>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "sngnn2d/base/check.hpp"
+#include "sngnn2d/base/file_io.hpp"
+#include "sngnn2d/base/geometry.hpp"
+#include "sngnn2d/base/rng.hpp"
 #include "sngnn2d/errors.hpp"
+#include "sngnn2d/socnav1.hpp"
 #include "sngnn2d/validate.hpp"
 
 namespace sngnn2d::training {
@@ -33,43 +38,8 @@ using BBox = bg::model::box<BPoint>;
 
 constexpr double kPi = std::numbers::pi;
 
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-/// Our own variates on top of std::mt19937_64 so that the stream is the same with every standard
-/// library (std::uniform_real_distribution and std::normal_distribution are not specified bit for
-/// bit).
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : engine_(seed) {}
-
-  /// Uniform in [0, 1) with 53 random bits.
-  double uniform01() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-  /// Uniform in [lo, hi).
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform01(); }
-  /// Uniform in {0, ..., n - 1}, n small.
-  int uniformInt(int n) { return std::min(n - 1, static_cast<int>(uniform01() * n)); }
-  bool bernoulli(double p) { return uniform01() < p; }
-  /// Box-Muller, one variate per call (the sine half is discarded, which keeps the stream simple).
-  double normal(double mean, double sd) {
-    const double u1 = 1.0 - uniform01();  // (0, 1]: log is finite
-    const double u2 = uniform01();
-    return mean + sd * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-  }
-
- private:
-  std::mt19937_64 engine_;
-};
-
-double wrapAngle(double a) {
-  a = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
-  if (a <= -kPi) a += 2.0 * kPi;
-  return a;
-}
+// The RNG (Rng, splitmix64) and wrapAngle are base's: the streams they give are the generator's
+// contract (scene k of seed S is the same on every machine and in every version).
 
 /// Unit vector of heading `a` in the screen frame: a = 0 is screen-up (0, -1), clockwise on screen.
 BPoint heading(double a) {
@@ -315,12 +285,6 @@ class Layout {
   EntityId nextId_ = 1;
 };
 
-std::string fieldError(const char* field, double value, const char* requirement) {
-  std::ostringstream os;
-  os << "validateGeneratorOptions: " << field << " = " << value << " " << requirement;
-  return os.str();
-}
-
 }  // namespace
 
 std::uint64_t sceneSeed(std::uint64_t seed, std::uint64_t index) {
@@ -328,49 +292,39 @@ std::uint64_t sceneSeed(std::uint64_t seed, std::uint64_t index) {
 }
 
 void validateGeneratorOptions(const GeneratorOptions& o) {
-  auto nonNegative = [](const char* field, double v) {
-    if (!std::isfinite(v) || v < 0.0)
-      throw ConfigError(fieldError(field, v, "must be finite and >= 0"));
-  };
-  auto positive = [](const char* field, double v) {
-    if (!std::isfinite(v) || v <= 0.0)
-      throw ConfigError(fieldError(field, v, "must be finite and > 0"));
-  };
-  auto probability = [](const char* field, double v) {
-    if (!(v >= 0.0 && v <= 1.0)) throw ConfigError(fieldError(field, v, "must lie in [0, 1]"));
-  };
-  auto atLeastOne = [](const char* field, int v) {
-    if (v < 1) throw ConfigError(fieldError(field, v, "must be >= 1"));
-  };
-  nonNegative("rect_offset_m", o.rect_offset_m);
-  nonNegative("room_offset_sd_m", o.room_offset_sd_m);
-  nonNegative("min_room_area_m2", o.min_room_area_m2);
-  nonNegative("min_wall_edge_m", o.min_wall_edge_m);
-  positive("robot_half_size_m", o.robot_half_size_m);
-  positive("human_width_m", o.human_width_m);
-  positive("human_depth_m", o.human_depth_m);
-  positive("object_size_m", o.object_size_m);
-  nonNegative("min_entity_spacing_m", o.min_entity_spacing_m);
-  nonNegative("min_robot_clearance_m", o.min_robot_clearance_m);
-  probability("subtract_probability", o.subtract_probability);
-  probability("unite_probability", o.unite_probability);
-  probability("partner_probability", o.partner_probability);
-  probability("object_probability", o.object_probability);
-  positive("partner_min_m", o.partner_min_m);
-  positive("partner_max_m", o.partner_max_m);
-  positive("object_min_m", o.object_min_m);
-  positive("object_max_m", o.object_max_m);
-  if (o.partner_max_m < o.partner_min_m) {
-    throw ConfigError(fieldError("partner_max_m", o.partner_max_m, "must be >= partner_min_m"));
-  }
-  if (o.object_max_m < o.object_min_m) {
-    throw ConfigError(fieldError("object_max_m", o.object_max_m, "must be >= object_min_m"));
-  }
-  atLeastOne("max_room_attempts", o.max_room_attempts);
-  atLeastOne("max_room_placement_attempts", o.max_room_placement_attempts);
-  atLeastOne("max_human_attempts", o.max_human_attempts);
-  atLeastOne("max_layout_attempts", o.max_layout_attempts);
-  atLeastOne("max_partner_attempts", o.max_partner_attempts);
+  constexpr const char* kWhere = "validateGeneratorOptions";
+  check::nonNegative(o.rect_offset_m, kWhere, "rect_offset_m");
+  check::nonNegative(o.room_offset_sd_m, kWhere, "room_offset_sd_m");
+  check::nonNegative(o.min_room_area_m2, kWhere, "min_room_area_m2");
+  check::nonNegative(o.min_wall_edge_m, kWhere, "min_wall_edge_m");
+  check::positive(o.robot_half_size_m, kWhere, "robot_half_size_m");
+  check::positive(o.human_width_m, kWhere, "human_width_m");
+  check::positive(o.human_depth_m, kWhere, "human_depth_m");
+  check::positive(o.object_size_m, kWhere, "object_size_m");
+  check::nonNegative(o.min_entity_spacing_m, kWhere, "min_entity_spacing_m");
+  check::nonNegative(o.min_robot_clearance_m, kWhere, "min_robot_clearance_m");
+  check::inRange(o.subtract_probability, 0.0, 1.0, kWhere, "subtract_probability");
+  check::inRange(o.unite_probability, 0.0, 1.0, kWhere, "unite_probability");
+  check::inRange(o.partner_probability, 0.0, 1.0, kWhere, "partner_probability");
+  check::inRange(o.object_probability, 0.0, 1.0, kWhere, "object_probability");
+  check::positive(o.partner_min_m, kWhere, "partner_min_m");
+  check::positive(o.partner_max_m, kWhere, "partner_max_m");
+  check::positive(o.object_min_m, kWhere, "object_min_m");
+  check::positive(o.object_max_m, kWhere, "object_max_m");
+  check::that(o.partner_max_m >= o.partner_min_m, kWhere, "partner_max_m", o.partner_max_m,
+              "must be >= partner_min_m");
+  check::that(o.object_max_m >= o.object_min_m, kWhere, "object_max_m", o.object_max_m,
+              "must be >= object_min_m");
+  check::that(o.max_room_attempts >= 1, kWhere, "max_room_attempts", o.max_room_attempts,
+              "must be >= 1");
+  check::that(o.max_room_placement_attempts >= 1, kWhere, "max_room_placement_attempts",
+              o.max_room_placement_attempts, "must be >= 1");
+  check::that(o.max_human_attempts >= 1, kWhere, "max_human_attempts", o.max_human_attempts,
+              "must be >= 1");
+  check::that(o.max_layout_attempts >= 1, kWhere, "max_layout_attempts", o.max_layout_attempts,
+              "must be >= 1");
+  check::that(o.max_partner_attempts >= 1, kWhere, "max_partner_attempts", o.max_partner_attempts,
+              "must be >= 1");
 }
 
 GeneratedScene generateSceneWithInfo(std::uint64_t seed, std::uint64_t index,
@@ -452,6 +406,29 @@ std::vector<Scene> generateScenes(std::uint64_t seed, std::uint64_t start_index,
   for (std::size_t i = 0; i < count; ++i)
     scenes.push_back(generateScene(seed, start_index + i, options));
   return scenes;
+}
+
+void writeSceneFile(const std::filesystem::path& path, std::uint64_t seed,
+                    std::uint64_t start_index, std::uint64_t count, const GeneratorOptions& options,
+                    const SceneFileProgress& progress) {
+  if (count > std::numeric_limits<std::uint64_t>::max() - start_index) {
+    throw ConfigError("writeSceneFile: start_index " + std::to_string(start_index) + " + count " +
+                      std::to_string(count) + " overflows the scene index");
+  }
+  validateGeneratorOptions(options);
+  std::ofstream file(path, std::ios::binary | std::ios::trunc);
+  if (!file) throw FileError("writeSceneFile: cannot open '" + path.string() + "' for writing");
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const std::uint64_t index = start_index + i;
+    file << toSocNav1(generateScene(seed, index, options)) << '\n';
+    if (!file) {
+      throw FileError("writeSceneFile: writing '" + path.string() + "' failed at scene " +
+                      std::to_string(index));
+    }
+    if (progress) progress(i + 1, count);
+  }
+  file.close();
+  if (!file) throw FileError("writeSceneFile: closing '" + path.string() + "' failed");
 }
 
 }  // namespace sngnn2d::training

@@ -6,16 +6,28 @@
 // graph structure (the 1D graph's edges do not depend on positions), so they are evaluated as
 // one batch: the structure is replicated and only the position features differ.
 //
-// Shard files (one per group of scenes; written to a temporary name and renamed, so a killed
-// run leaves either a whole shard or none), little-endian:
+// ## A bootstrap folder (runBootstrap writes it, readBootstrapSet reads it)
+//   index.json        {"format": "sngnn2d-bootstrap-1" (kBootstrapFormat), "scenes_file": ...,
+//                      "model": "<name> <version>", "num_scenes": N, "shard_size": S,
+//                      "shards": [{"file": "shard-00000.bin", "count": C}, ...]}
+//                     listing the finished shards; rewritten (atomically) after every shard.
+//   shard-KKKKK.bin   scenes [K * S, min(N, (K + 1) * S)) of the scenes file, those that passed
+//                     validation, in order.
+// Readers check the format tag and refuse another one (BootstrapFormatError).
+//
+// ## Shard files (written atomically: a killed run leaves a whole shard or none), little-endian:
 //   magic "SNGNNBS1" | u32 version (1) | u32 count | u32 map side (73)
 //   count times: u32 scene index | u32 length L | L bytes SocNav1 JSON | 73*73 float32 map
 //   u32 CRC-32 of everything before it
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sngnn2d/graph.hpp"
@@ -60,19 +72,112 @@ struct BootstrapSample {
   MapF map;  ///< acceptability, kMapSize x kMapSize
 };
 
-/// Writes a shard atomically (temporary file, then rename).
-/// @throws std::runtime_error on I/O failure.
+/// The format tag of a bootstrap folder's index.json.
+inline constexpr std::string_view kBootstrapFormat = "sngnn2d-bootstrap-1";
+
+/// A bootstrap folder, its index or one of its shards is unreadable, corrupt or does not fit
+/// the job. The message names the function, the file and what is wrong.
+class BootstrapError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// index.json carries another format tag than kBootstrapFormat (or none).
+class BootstrapFormatError : public BootstrapError {
+ public:
+  /// @param found  the tag read, "" when index.json has none
+  BootstrapFormatError(const std::string& where, std::filesystem::path file, std::string found);
+  const std::filesystem::path& file() const { return file_; }
+  const std::string& found() const { return found_; }
+  std::string_view expected() const { return kBootstrapFormat; }
+
+ private:
+  std::filesystem::path file_;
+  std::string found_;
+};
+
+/// Writes a shard atomically (writeFileAtomic).
+/// @throws ConfigError when a map is not kMapSize x kMapSize; FileError on I/O failure.
 void writeShard(const std::filesystem::path& path, const std::vector<BootstrapSample>& samples);
 
-/// Reads and checks a shard (magic, version, sizes, CRC).
-/// @throws std::runtime_error naming the file and what is wrong.
+/// Reads and checks a shard (magic, version, sizes, CRC, every scene parses).
+/// @throws BootstrapError naming the file and what is wrong; FileError when it cannot be read.
 std::vector<BootstrapSample> readShard(const std::filesystem::path& path);
 
 /// The shard file name of shard k: "shard-00042.bin".
 std::string shardName(std::size_t k);
 
 /// Reads every shard of a bootstrap folder listed in its index.json, in shard order.
-/// @throws std::runtime_error when the index or a shard is missing or corrupt.
+/// @throws BootstrapFormatError when the index's format tag is not kBootstrapFormat;
+///         BootstrapError when the index or a shard is missing, corrupt or disagrees with the
+///         index (shard count); FileError when a file cannot be read.
 std::vector<BootstrapSample> readBootstrapSet(const std::filesystem::path& dir);
+
+// ---- The resumable driver -------------------------------------------------------------------
+
+/// What runBootstrap() does: sample the map of every scene of `scenes_file` with `model`.
+struct BootstrapJob {
+  Model model;                        ///< the 1d model the maps are sampled from
+  std::filesystem::path scenes_file;  ///< SocNav1 JSON lines (scores not needed)
+  std::filesystem::path out_dir;      ///< created when missing; shards and index.json
+  std::size_t shard_size = 256;       ///< scenes per shard (>= 1)
+  int threads = 0;                    ///< worker threads, one shard each at a time (0: all cores)
+  int batch = 1024;                   ///< shifted scenes per forward pass (MapSampler)
+  /// @throws ConfigError naming the field: shard_size >= 1, threads >= 0, batch >= 1, and the
+  ///         model is a 1d model.
+  void validate() const;
+};
+
+/// A step of runBootstrap(), reported to the caller's ProgressCallback.
+struct BootstrapProgress {
+  enum class Kind {
+    Resuming,      ///< before sampling, when earlier shards are kept: `resumed` scenes are done
+    ShardRedone,   ///< a shard file exists but does not read back: it is sampled again (message)
+    SceneSkipped,  ///< a scene fails to parse or validate and is left out (message: file:line: why)
+    ShardWritten,  ///< a shard was written and index.json updated (the counts advanced)
+  };
+  Kind kind = Kind::ShardWritten;
+  std::size_t total = 0;    ///< scenes in the scenes file
+  std::size_t resumed = 0;  ///< scenes in shards kept from an earlier run
+  std::size_t sampled = 0;  ///< scenes of shards written by this run so far (skipped ones too)
+  std::size_t failed = 0;   ///< scenes left out by this run so far
+  double seconds = 0.0;     ///< since sampling started
+  std::string message;      ///< ShardRedone, SceneSkipped: what and why
+
+  /// Scenes done, resumed ones included.
+  std::size_t done() const { return resumed + sampled; }
+  /// Sampling rate of this run [scenes/s] (0 before the first shard).
+  double scenesPerSecond() const;
+  /// Time left at the current rate [s] (0 when done or before the first shard).
+  double etaSeconds() const;
+};
+
+/// Receives every BootstrapProgress, one call at a time (calls are serialised, but may come
+/// from any worker thread). It should return quickly; it may be empty.
+using ProgressCallback = std::function<void(const BootstrapProgress&)>;
+
+/// What runBootstrap() did.
+struct BootstrapResult {
+  std::size_t total = 0;        ///< scenes in the scenes file
+  std::size_t resumed = 0;      ///< scenes in shards kept from an earlier run
+  std::size_t sampled = 0;      ///< scenes of the shards this run wrote (failed ones included)
+  std::size_t failed = 0;       ///< scenes that failed to parse or validate: not in any shard
+  std::size_t shards = 0;       ///< shards in the folder
+  double seconds = 0.0;         ///< wall time of the sampling
+  int threads = 1;              ///< threads used
+  std::filesystem::path index;  ///< out_dir / "index.json"
+};
+
+/// Samples the maps of every scene of job.scenes_file into job.out_dir, resumably: scene k goes
+/// to shard k / shard_size; a shard already in the folder that reads back whole is kept (the
+/// shard a resumed run writes is byte for byte the one a full run writes, whatever the thread
+/// count or batch); index.json lists the finished shards and is rewritten after each. Shards
+/// are sampled in parallel (base parallelFor, one MapSampler per worker).
+/// An index.json already in the folder must carry kBootstrapFormat and the same number of scenes
+/// and shard size, or nothing is done.
+/// @throws ConfigError for an invalid job; std::runtime_error when the scenes file cannot be
+///         read; BootstrapFormatError / BootstrapError when the folder holds another format or a
+///         run with other settings; FileError when a shard or the index cannot be written.
+BootstrapResult runBootstrap(const BootstrapJob& job, ProgressCallback progress = {});
 
 }  // namespace sngnn2d::training

@@ -1,6 +1,8 @@
 // The epoch loop shared by the SNGNN-1D and SNGNN-2D trainers: shuffled mini-batches, progress
 // on stderr, evaluation on the dev set after every epoch, early stopping, a checkpoint every
-// epoch (resumable), the best model so far, and a JSON-lines log of every epoch.
+// epoch (resumable), the best model so far, and a JSON-lines log of every epoch. On top of it,
+// the whole recipe of `sngnn2d train-1d` / `train-2d` (TrainJob, runTraining): data from files,
+// the initial model, the schedule, fit(), and the final figures with the engine (eval.hpp).
 //
 // Files in FitOptions::out_dir:
 //   last.ckpt     the trainer's state after the last finished epoch (resume point)
@@ -9,13 +11,16 @@
 //                 seconds, samples_per_s, step
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "sngnn2d/graph.hpp"
+#include "sngnn2d/model.hpp"
 #include "sngnn2d/scene.hpp"
-#include "sngnn2d/training/optimizer.hpp"
+#include "sngnn2d/training/trainer.hpp"
 
 namespace sngnn2d::training {
 
@@ -60,5 +65,70 @@ FitResult fit(Trainer& trainer, const GraphBuilder& builder, const Dataset& trai
 
 /// Mean loss of the trainer's current model over a dataset (graphs built in chunks).
 double evaluateDataset(Trainer& trainer, const GraphBuilder& builder, const Dataset& data);
+
+// ---- The trainers' recipe (`sngnn2d train-1d`, `sngnn2d train-2d`) --------------------------
+
+/// What a training run is: data, initial model, optimiser settings.
+struct TrainJob {
+  ModelKind kind = ModelKind::Score1D;  ///< Score1D: SNGNN-1D; Map2D: SNGNN-2D
+  std::filesystem::path train;    ///< 1d: SocNav1 JSON lines with scores; 2d: a bootstrap folder
+  std::filesystem::path dev;      ///< the same kind of data, for early stopping
+  std::filesystem::path out_dir;  ///< best.model, last.ckpt, log.jsonl (see fit())
+  std::filesystem::path init;     ///< start from this model; empty: random weights (arch, seed)
+  ArchitectureOptions arch;       ///< of the random initial model (arch.kind is set from kind)
+  int epochs = 40;
+  int batch = 32;              ///< mini-batch size
+  double lr = 1e-3;            ///< peak learning rate: linear warm-up (one epoch, at most 500
+                               ///< steps), then cosine down to min_lr
+  double min_lr = 1e-5;        ///< final learning rate (at most lr)
+  double weight_decay = 0.0;   ///< decoupled weight decay (AdamW)
+  double max_grad_norm = 5.0;  ///< gradient clipping (0: none)
+  std::uint64_t seed = 1;      ///< initial weights and the shuffling
+  int threads = 0;             ///< 0: all cores (at most 256)
+  int patience = 6;            ///< epochs without a better dev loss before stopping
+  double max_minutes = 0.0;    ///< stop after the epoch that passes this time (0: none)
+  bool mirror = true;          ///< 1d: add the left-right mirrored scenes to the training set
+  std::size_t limit = 0;       ///< use only the first N training scenes (0: all)
+
+  /// "train-1d" or "train-2d": the progress prefix and the model version's stem.
+  std::string name() const;
+  /// @throws ConfigError naming the field (epochs, batch, patience >= 1; lr > 0; min_lr,
+  ///         weight_decay, max_grad_norm, max_minutes >= 0; threads in [0, 256]; out_dir set).
+  void validate() const;
+};
+
+/// The data of a run, read from the job's files.
+struct TrainData {
+  Dataset train;  ///< 1d: mirrored unless job.mirror is false
+  Dataset dev;
+  std::size_t skipped_train = 0;  ///< 1d: SocNav1 lines left out (eval.hpp socnavDataset)
+  std::size_t skipped_dev = 0;
+};
+
+/// Reads job.train and job.dev (socnavDataset for 1d, bootstrapDataset for 2d).
+/// @throws ConfigError for an invalid job or an empty set; std::runtime_error (BootstrapError,
+///         FileError, ...) when a file cannot be read.
+TrainData loadTrainData(const TrainJob& job);
+
+/// The model training starts from: job.init, or random weights of job.arch and job.seed; its
+/// header named "sngnn1d"/"sngnn2d", version "<name()>-seed-<seed>", metadata trained_on.
+/// @throws ModelFileError when job.init does not load; ConfigError when it is of another kind
+///         or job.arch is unusable.
+Model initialModel(const TrainJob& job);
+
+/// What runTraining() did.
+struct TrainSummary {
+  FitResult fit;
+  double train_mse = 0.0;       ///< engineMse of best.model on the training set (1d: unmirrored)
+  double dev_mse = 0.0;         ///< engineMse of best.model on the dev set
+  std::filesystem::path model;  ///< out_dir / "best.model"
+};
+
+/// Trains `initial` on `data` as the job says (fit(): resumes from out_dir/last.ckpt when it is
+/// there), then computes the final figures with the engine on best.model. `data` is as
+/// loadTrainData(job) makes it (with job.mirror, each 1d training scene followed by its mirror).
+/// @throws ConfigError for an invalid job or data that do not fit the model; CheckpointError for
+///         an unusable last.ckpt; ModelFileError / FileError when writing the run's files fails.
+TrainSummary runTraining(const TrainJob& job, const TrainData& data, const Model& initial);
 
 }  // namespace sngnn2d::training

@@ -42,6 +42,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <vector>
 
 #include "sngnn2d/scene.hpp"
@@ -165,5 +167,19 @@ Scene generateScene(std::uint64_t seed, std::uint64_t index, const GeneratorOpti
 /// generateScene(seed, start_index + i, options). Same exceptions as generateScene.
 std::vector<Scene> generateScenes(std::uint64_t seed, std::uint64_t start_index, std::size_t count,
                                   const GeneratorOptions& options = {});
+
+/// Called by writeSceneFile after each scene: scenes written so far, scenes to write.
+using SceneFileProgress = std::function<void(std::uint64_t written, std::uint64_t count)>;
+
+/// Writes scenes start_index, ..., start_index + count - 1 of `seed` to `path` (overwritten) as
+/// SocNav1 JSON lines, one scene a line (toSocNav1: identifier "gen-<seed>-<index>", no score):
+/// the file `sngnn2d generate` writes. Scene k is the same whatever start_index and count, so
+/// files written in pieces concatenate to the whole.
+/// @throws ConfigError when start_index + count overflows the index or `options` are unusable;
+///         FileError naming `path` when it cannot be written (the file may then be partial);
+///         as generateScene otherwise.
+void writeSceneFile(const std::filesystem::path& path, std::uint64_t seed,
+                    std::uint64_t start_index, std::uint64_t count,
+                    const GeneratorOptions& options = {}, const SceneFileProgress& progress = {});
 
 }  // namespace sngnn2d::training
