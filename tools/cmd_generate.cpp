@@ -20,6 +20,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/socnav1.hpp"
 #include "sngnn2d/training/generator.hpp"
 
@@ -39,12 +40,12 @@ int runGenerate(const GenerateArgs& args) {
   if (args.count > std::numeric_limits<std::uint64_t>::max() - args.start_index) {
     std::cerr << "sngnn2d generate: --start-index " << args.start_index << " + --count "
               << args.count << " overflows the scene index\n";
-    return 1;
+    return kExitUsage;
   }
   std::ofstream file(args.out, std::ios::binary | std::ios::trunc);
   if (!file) {
     std::cerr << "sngnn2d generate: cannot open --out " << args.out << " for writing\n";
-    return 1;
+    return kExitUsage;
   }
   training::GeneratorOptions options;
   if (args.room_style == "socnav1") {  // the room mix SocNav1's published scenes show
@@ -59,7 +60,7 @@ int runGenerate(const GenerateArgs& args) {
     if (!file) {
       std::cerr << "sngnn2d generate: write to " << args.out << " failed at scene " << index
                 << "\n";
-      return 1;
+      return kExitRuntimeError;
     }
     const auto now = Clock::now();
     if (now - last_report >= std::chrono::seconds(2)) {
@@ -75,13 +76,13 @@ int runGenerate(const GenerateArgs& args) {
   file.close();
   if (!file) {
     std::cerr << "sngnn2d generate: closing " << args.out << " failed\n";
-    return 1;
+    return kExitRuntimeError;
   }
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   std::cerr << "sngnn2d generate: wrote " << args.count << " scenes (seed " << args.seed
             << ", indices [" << args.start_index << ", " << args.start_index + args.count
             << ")) to " << args.out << " in " << seconds << " s\n";
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace

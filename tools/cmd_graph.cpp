@@ -9,6 +9,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/graph.hpp"
 #include "sngnn2d/model.hpp"
 #include "sngnn2d/socnav1.hpp"
@@ -33,14 +34,14 @@ int runGraph(const GraphArgs& args) {
     }
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d graph: " << e.what() << "\n";
-    return 2;
+    return kExitModelError;
   }
   std::vector<SocNav1Record> records;
   try {
     records = readSocNav1File(args.scenes);
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d graph: " << e.what() << "\n";
-    return 2;
+    return kExitUsage;
   }
   const GraphBuilder builder(geo);
   int failed = 0;
@@ -61,7 +62,7 @@ int runGraph(const GraphArgs& args) {
       std::cout << "  " << relationName(r) << ": " << g.relations[r].numEdges() << "\n";
     }
   }
-  return failed == 0 ? 0 : 1;
+  return failed == 0 ? kExitOk : kExitSomeFailed;
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/adapters/image_files.hpp"
 #include "sngnn2d/adapters/render.hpp"
 #include "sngnn2d/engine.hpp"
@@ -60,12 +61,12 @@ int runInfer(const InferArgs& args) {
     engine = std::make_unique<Engine>(loadModel(args.model), options);
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d infer: cannot load --model: " << e.what() << "\n";
-    return 2;
+    return kExitModelError;
   }
   if (engine->header().kind != ModelKind::Map2D) {
     std::cerr << "sngnn2d infer: --model " << args.model << " is a " << toString(engine->header().kind)
               << " model; infer needs a 2d model\n";
-    return 2;
+    return kExitModelError;
   }
   std::vector<SocNav1Record> records;
   try {
@@ -73,7 +74,7 @@ int runInfer(const InferArgs& args) {
     std::filesystem::create_directories(args.out);
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d infer: " << e.what() << "\n";
-    return 2;
+    return kExitUsage;
   }
   std::set<std::string> used;
   std::vector<double> latencies_us;
@@ -122,7 +123,7 @@ int runInfer(const InferArgs& args) {
   if (!engine->header().trained) {
     std::cout << "NOTE: the model is UNTRAINED (random weights): these maps are not human-aware.\n";
   }
-  return failed == 0 ? 0 : 1;
+  return failed == 0 ? kExitOk : kExitSomeFailed;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/model.hpp"
 
 namespace sngnn2d::cli {
@@ -41,10 +42,10 @@ int runInit(const InitArgs& args) {
               << args.seed << ", widths";
     for (int w : m.header.gnn_widths) std::cout << " " << w;
     std::cout << ")\n";
-    return 0;
+    return kExitOk;
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d init-model: " << e.what() << "\n";
-    return 1;
+    return kExitUsage;
   }
 }
 

@@ -1,5 +1,8 @@
 // Subcommands of the `sngnn2d` tool. Each lives in its own cmd_<name>.cpp and registers itself
-// on the CLI11 app; the callback stores the process exit code in `exit_code`.
+// on the CLI11 app; the callback stores the process exit code in `exit_code`, one of
+// sngnn2d/base/exit_codes.hpp (0 done, 1 some inputs failed, 2 unusable options or input, 3 model
+// file unusable, 4 failure while running). Each run function is flag handling around library
+// calls: the logic lives in the libraries, where its tests are.
 #pragma once
 
 #include <CLI/CLI.hpp>

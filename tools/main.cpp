@@ -1,9 +1,12 @@
 // sngnn2d: the command-line tool. `sngnn2d --help` lists the subcommands; each has --help.
+// Every subcommand exits with the codes of sngnn2d/base/exit_codes.hpp: 0 done, 1 some inputs
+// failed, 2 unusable options or input, 3 model file unusable, 4 failure while running.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
 
 #include "commands.hpp"
+#include "sngnn2d/base/exit_codes.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"sngnn2d: human-aware navigation maps from graph neural networks (SNGNN-2D)"};
@@ -25,10 +28,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message (or the help); its own codes become ours: --help is success,
+    // anything else is unusable options.
+    return app.exit(e) == 0 ? sngnn2d::kExitOk : sngnn2d::kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d: " << e.what() << "\n";
-    return 1;
+    return sngnn2d::kExitRuntimeError;
   }
   return exit_code;
 }
