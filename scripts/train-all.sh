@@ -12,6 +12,9 @@
 # Every step is resumable: run the same command again after an interruption and finished
 # steps are skipped, the bootstrap resumes at its last shard, training at its last epoch.
 # Needs SocNav1 in ../shared/data/socnav1 or $SNGNN2D_SOCNAV1_DIR (scripts/fetch-socnav1.sh).
+# Exit status: 0 done, 1 a step failed, 2 SocNav1 not found or a bad argument (only then: the
+# test suite counts 2 as skipped). A step whose command exits 1 ("done, but some input lines or
+# scenes were left out", reported on stderr) counts as done.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 quick=0; install=0; work="$root/work"; max2d=0
@@ -42,11 +45,14 @@ else
 fi
 mkdir -p "$work/1d" "$work/2d"
 seed=2024
+# Runs a sngnn2d command; its exit status 1 (some inputs left out, the rest done) is success.
+done_or_some_skipped() { "$@" || [ $? -eq 1 ]; }
 
 echo "== 1. SNGNN-1D on SocNav1"
 if [ ! -f "$work/1d/done.json" ]; then
-  "$tool" train-1d --train "$data/train.jsonl" --dev "$data/dev.jsonl" --out "$work/1d" \
-    --epochs $e1 --patience 12 --seed 1 "${limit1[@]}" "${w1[@]}" > "$work/1d/done.json.tmp" || exit 1
+  done_or_some_skipped "$tool" train-1d --train "$data/train.jsonl" --dev "$data/dev.jsonl" \
+    --out "$work/1d" --epochs $e1 --patience 12 --seed 1 "${limit1[@]}" "${w1[@]}" \
+    > "$work/1d/done.json.tmp" || exit 1
   mv "$work/1d/done.json.tmp" "$work/1d/done.json"
 fi
 cat "$work/1d/done.json"
@@ -55,7 +61,8 @@ echo "== 2. scenes drawn as SocNav1 drew them"
 total=$((n_train + n_dev + n_test))
 if [ ! -f "$work/scenes/test.jsonl" ]; then
   mkdir -p "$work/scenes"
-  "$tool" generate --count $total --seed $seed --room-style socnav1 --out "$work/scenes/all.jsonl"
+  "$tool" generate --count $total --seed $seed --room-style socnav1 --out "$work/scenes/all.jsonl" \
+    || exit 1
   head -n $n_train "$work/scenes/all.jsonl" > "$work/scenes/train.jsonl"
   sed -n "$((n_train + 1)),$((n_train + n_dev))p" "$work/scenes/all.jsonl" > "$work/scenes/dev.jsonl"
   tail -n $n_test "$work/scenes/all.jsonl" > "$work/scenes/test.jsonl"
@@ -63,28 +70,35 @@ fi
 
 echo "== 3. bootstrap: 73x73 maps sampled from SNGNN-1D"
 for split in train dev test; do
-  "$tool" bootstrap --model "$work/1d/best.model" --scenes "$work/scenes/$split.jsonl" \
-    --out "$work/bootstrap/$split"
+  done_or_some_skipped "$tool" bootstrap --model "$work/1d/best.model" \
+    --scenes "$work/scenes/$split.jsonl" --out "$work/bootstrap/$split" || exit 1
 done
 
 echo "== 4. SNGNN-2D on the bootstrapped maps"
 if [ ! -f "$work/2d/done.json" ]; then
-  "$tool" train-2d --train "$work/bootstrap/train" --dev "$work/bootstrap/dev" --out "$work/2d" \
-    --epochs $e2 --seed 1 --max-minutes "$max2d" "${b2[@]}" "${w2[@]}" > "$work/2d/done.json.tmp" || exit 1
+  done_or_some_skipped "$tool" train-2d --train "$work/bootstrap/train" \
+    --dev "$work/bootstrap/dev" --out "$work/2d" --epochs $e2 --seed 1 --max-minutes "$max2d" \
+    "${b2[@]}" "${w2[@]}" > "$work/2d/done.json.tmp" || exit 1
   mv "$work/2d/done.json.tmp" "$work/2d/done.json"
 fi
 cat "$work/2d/done.json"
 
 echo "== 5. metrics"
+evaluate() { done_or_some_skipped "$tool" eval --model "$1" --data "$2"; }
+m1=$(evaluate "$work/1d/best.model" "$data/dev.jsonl") || exit 1
+m2_train=$(evaluate "$work/2d/best.model" "$work/bootstrap/train") || exit 1
+m2_dev=$(evaluate "$work/2d/best.model" "$work/bootstrap/dev") || exit 1
+m2_test=$(evaluate "$work/2d/best.model" "$work/bootstrap/test") || exit 1
+m2_centre=$(evaluate "$work/2d/best.model" "$data/dev.jsonl") || exit 1
+cat > "$work/metrics.json" <<EOF
 {
-  echo "{"
-  echo "\"sngnn1d_socnav1_dev\": $("$tool" eval --model "$work/1d/best.model" --data "$data/dev.jsonl"),"
-  for split in train dev test; do
-    echo "\"sngnn2d_bootstrap_$split\": $("$tool" eval --model "$work/2d/best.model" --data "$work/bootstrap/$split"),"
-  done
-  echo "\"sngnn2d_socnav1_dev_centre\": $("$tool" eval --model "$work/2d/best.model" --data "$data/dev.jsonl")"
-  echo "}"
-} > "$work/metrics.json"
+"sngnn1d_socnav1_dev": $m1,
+"sngnn2d_bootstrap_train": $m2_train,
+"sngnn2d_bootstrap_dev": $m2_dev,
+"sngnn2d_bootstrap_test": $m2_test,
+"sngnn2d_socnav1_dev_centre": $m2_centre
+}
+EOF
 cat "$work/metrics.json"
 
 if [ $install -eq 1 ]; then

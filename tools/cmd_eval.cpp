@@ -1,5 +1,5 @@
 // `sngnn2d eval`: a JSON object of metrics for a model on a dataset, computed with the engine
-// (the deployed path).
+// (the deployed path; training::evaluate, training/eval.hpp).
 //
 //   sngnn2d eval --model FILE --data FILE.jsonl|DIR
 //
@@ -7,17 +7,22 @@
 // - 2d model on SocNav1 JSON lines with scores: MSE of the centre pixel (the robot's own cell,
 //   (36, 36)) against score / 100, as the paper's Table of SocNav1 results.
 // - 2d model on a bootstrap folder: MSE over every cell of every map, and the centre pixel's.
-// Also the inference time per scene. Exit status 2 when the model or data cannot be read.
+// Also the inference time per scene.
+// Exit status (base/exit_codes.hpp): 0 done; 1 done, but some SocNav1 lines were left out (no
+// score, or the scene does not parse or validate; counted in "skipped"); 2 the data cannot be
+// read or holds a scene the engine rejects; 3 the model file does not load, or is a 1d model
+// given a bootstrap folder.
 #include <CLI/CLI.hpp>
-#include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "commands.hpp"
+#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/engine.hpp"
-#include "sngnn2d/socnav1.hpp"
-#include "sngnn2d/training/bootstrap.hpp"
+#include "sngnn2d/training/eval.hpp"
 
 namespace sngnn2d::cli {
 namespace {
@@ -28,72 +33,63 @@ struct EvalArgs {
 };
 
 int runEval(const EvalArgs& a) {
+  std::optional<Engine> engine;
   try {
-    const Engine engine(loadModel(a.model));
-    const bool two_d = engine.header().kind == ModelKind::Map2D;
-    nlohmann::json out = {{"model", a.model},
-                          {"model_name", engine.header().name},
-                          {"model_version", engine.header().version},
-                          {"trained", engine.header().trained},
-                          {"data", a.data}};
-    double sum = 0.0, centre_sum = 0.0, infer_s = 0.0;
-    std::size_t n = 0, skipped = 0;
-    MapF map;
-    const auto timed = [&](auto&& f) {
-      const auto t0 = std::chrono::steady_clock::now();
-      f();
-      infer_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    };
-    if (std::filesystem::is_directory(a.data)) {
-      if (!two_d) throw std::runtime_error("a bootstrap folder needs a 2d model");
-      for (const auto& s : training::readBootstrapSet(a.data)) {
-        timed([&] { engine.infer(s.scene, map); });
-        sum += (map - s.map).array().square().cast<double>().mean();
-        const double e = map(kCentreCell, kCentreCell) - s.map(kCentreCell, kCentreCell);
-        centre_sum += e * e;
-        ++n;
-      }
-      out["metric"] = "map_mse";
-      out["mse"] = sum / std::max<std::size_t>(n, 1);
-      out["centre_pixel_mse"] = centre_sum / std::max<std::size_t>(n, 1);
-    } else {
-      for (const SocNav1Record& rec : readSocNav1File(a.data)) {
-        if (!rec.scene || !rec.scene->score || checkScene(*rec.scene)) {
-          ++skipped;
-          continue;
-        }
-        float y = 0.0f;
-        timed([&] {
-          if (two_d) {
-            engine.infer(*rec.scene, map);
-            y = map(kCentreCell, kCentreCell);
-          } else {
-            y = engine.score(*rec.scene);
-          }
-        });
-        const double e = y - *rec.scene->score / 100.0;
-        sum += e * e;
-        ++n;
-      }
-      out["metric"] = two_d ? "centre_pixel_mse_vs_human_score" : "score_mse_vs_human_score";
-      out["mse"] = sum / std::max<std::size_t>(n, 1);
-      out["skipped"] = skipped;
-    }
-    out["n"] = n;
-    out["seconds_per_scene"] = infer_s / std::max<std::size_t>(n, 1);
-    std::cout << out.dump(2) << "\n";
-    return 0;
+    engine.emplace(loadModel(a.model));
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d eval: " << e.what() << "\n";
-    return 2;
+    return kExitModelError;
   }
+  const bool folder = std::filesystem::is_directory(a.data);
+  if (folder && engine->header().kind != ModelKind::Map2D) {
+    std::cerr << "sngnn2d eval: a bootstrap folder needs a 2d model; '" << a.model
+              << "' is a 1d model\n";
+    return kExitModelError;
+  }
+  training::Dataset data;
+  std::optional<std::size_t> skipped;  // SocNav1 files only
+  try {
+    if (folder) {
+      data = training::bootstrapDataset(a.data);
+    } else {
+      training::SocNav1Dataset d = training::socnavDataset(a.data);
+      data = std::move(d.data);
+      skipped = d.skipped;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "sngnn2d eval: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  training::EvalResult r;
+  try {
+    r = training::evaluate(*engine, data);  // the model fits the data (checked above)
+  } catch (const std::exception& e) {
+    std::cerr << "sngnn2d eval: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  nlohmann::json out = {{"model", a.model},
+                        {"model_name", engine->header().name},
+                        {"model_version", engine->header().version},
+                        {"trained", engine->header().trained},
+                        {"data", a.data},
+                        {"metric", training::toString(r.metric)},
+                        {"mse", r.mse},
+                        {"n", r.n},
+                        {"seconds_per_scene", r.seconds_per_scene}};
+  if (r.metric == training::EvalMetric::MapMse) out["centre_pixel_mse"] = r.centre_pixel_mse;
+  if (skipped) out["skipped"] = *skipped;
+  std::cout << out.dump(2) << "\n";
+  return skipped.value_or(0) == 0 ? kExitOk : kExitSomeFailed;
 }
 
 }  // namespace
 
 void registerEval(CLI::App& app, int& exit_code) {
   auto a = std::make_shared<EvalArgs>();
-  CLI::App* cmd = app.add_subcommand("eval", "Print a JSON object of metrics for a model");
+  CLI::App* cmd = app.add_subcommand(
+      "eval",
+      "Print a JSON object of metrics for a model. Exit status: 0 done, 1 some lines skipped, "
+      "2 unreadable data, 3 unusable model");
   cmd->add_option("--model", a->model, "Model file (1d or 2d)")->required();
   cmd->add_option("--data", a->data, "SocNav1 JSON lines with scores, or a bootstrap folder")
       ->required();

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "sngnn2d/base/byte_io.hpp"
+#include "sngnn2d/base/check.hpp"
 #include "sngnn2d/base/file_io.hpp"
 #include "sngnn2d/errors.hpp"
 
@@ -18,10 +19,6 @@ constexpr char kCheckpointMagic[8] = {'S', 'N', 'G', 'N', 'N', 'C', 'K', 'P'};
 constexpr std::uint32_t kMaxRngStateBytes = 1u << 16;
 constexpr std::uint32_t kMaxMetadataEntries = 4096;
 constexpr std::uint32_t kMaxMetadataBytes = 1u << 20;
-
-void require(bool ok, const std::string& message) {
-  if (!ok) throw ConfigError(message);
-}
 
 std::size_t parameterCount(const ModelHeader& header) {
   std::size_t total = 0;
@@ -38,12 +35,17 @@ std::size_t parameterCount(const ModelHeader& header) {
 std::vector<std::uint8_t> saveCheckpointToBytes(const TrainingState& state) {
   const std::vector<std::uint8_t> model = saveModelToBytes(state.model);  // checks the model
   const std::size_t n = parameterCount(state.model.header);
-  require(state.adam_m.size() == n && state.adam_v.size() == n,
-          "saveCheckpoint: the model has " + std::to_string(n) + " parameters but the moments " +
-              std::to_string(state.adam_m.size()) + " and " + std::to_string(state.adam_v.size()));
-  require(state.rng_state.size() <= kMaxRngStateBytes, "saveCheckpoint: rng_state is too long");
-  require(state.metadata.size() <= kMaxMetadataEntries,
-          "saveCheckpoint: too many metadata entries");
+  if (state.adam_m.size() != n || state.adam_v.size() != n) {
+    throw ConfigError("saveCheckpoint: the model has " + std::to_string(n) +
+                      " parameters but the moments " + std::to_string(state.adam_m.size()) +
+                      " and " + std::to_string(state.adam_v.size()));
+  }
+  check::that(state.rng_state.size() <= kMaxRngStateBytes, "saveCheckpoint", "rng_state length",
+              static_cast<double>(state.rng_state.size()),
+              "must be <= " + std::to_string(kMaxRngStateBytes));
+  check::that(state.metadata.size() <= kMaxMetadataEntries, "saveCheckpoint", "metadata entries",
+              static_cast<double>(state.metadata.size()),
+              "must be <= " + std::to_string(kMaxMetadataEntries));
   ByteWriter w;
   w.raw(kCheckpointMagic, sizeof kCheckpointMagic);
   w.u32(kCheckpointFormatVersion);
@@ -56,8 +58,10 @@ std::vector<std::uint8_t> saveCheckpointToBytes(const TrainingState& state) {
   w.str(state.rng_state);
   w.u32(static_cast<std::uint32_t>(state.metadata.size()));
   for (const auto& [k, v] : state.metadata) {
-    require(k.size() <= kMaxMetadataBytes && v.size() <= kMaxMetadataBytes,
-            "saveCheckpoint: metadata entry '" + k.substr(0, 64) + "' is too long");
+    if (k.size() > kMaxMetadataBytes || v.size() > kMaxMetadataBytes) {
+      throw ConfigError("saveCheckpoint: metadata entry '" + k.substr(0, 64) + "' is longer than " +
+                        std::to_string(kMaxMetadataBytes) + " bytes");
+    }
     w.str(k);
     w.str(v);
   }
