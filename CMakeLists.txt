@@ -9,9 +9,17 @@ option(SNGNN2D_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SNGNN2D_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SNGNN2D_BUILD_ADAPTERS "Build the planner-grid adapters (needs OpenCV)" ON)
 option(SNGNN2D_BUILD_TRAINING "Build the training library (scenario generator, trainers)" ON)
-option(SNGNN2D_BUILD_SIM "Build the navigation simulator and GMM baseline (needs adapters)" ON)
-option(SNGNN2D_BUILD_TOOLS "Build the sngnn2d command-line tool (needs adapters and training)" ON)
-option(SNGNN2D_BUILD_COMPONENT "Build the Fast DDS component, IDL types and examples" ON)
+# A part whose prerequisites are off is off too (and hidden from the cache editors).
+include(CMakeDependentOption)
+cmake_dependent_option(SNGNN2D_BUILD_SIM "Build the navigation simulator and GMM baseline (needs adapters)"
+                       ON "SNGNN2D_BUILD_ADAPTERS" OFF)
+cmake_dependent_option(SNGNN2D_BUILD_TOOLS "Build the sngnn2d command-line tool (needs adapters and training)"
+                       ON "SNGNN2D_BUILD_ADAPTERS;SNGNN2D_BUILD_TRAINING" OFF)
+cmake_dependent_option(SNGNN2D_BUILD_COMPONENT "Build the Fast DDS component and IDL types (needs adapters)"
+                       ON "SNGNN2D_BUILD_ADAPTERS" OFF)
+cmake_dependent_option(SNGNN2D_BUILD_EXAMPLES "Build the component's example programs (needs the component)"
+                       ON "SNGNN2D_BUILD_COMPONENT" OFF)
+option(SNGNN2D_TEST_PACKAGE "Register the ctests that install this build to a temporary prefix and build a .deb (labels install, package)" ON)
 set(SNGNN2D_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread (empty: none)")
 option(SNGNN2D_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only; instruments everything)" OFF)
 
@@ -20,6 +28,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Sngnn2dHelpers)  # sngnn2d_add_library(), the install folders (GNUInstallDirs)
 
 # Project-wide warning and ISA flags live on an interface target so that only our own targets
 # get them (not generated IDL code, not third-party headers).
@@ -56,27 +65,25 @@ find_package(nlohmann_json 3.9 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(engine)
-# Each part can be left out; a part is added when its folder has a CMakeLists.txt.
+# The parts in the order of their dependencies (options above; each folder must exist).
 set(SNGNN2D_PARTS "")
-foreach(part ADAPTERS TRAINING COMPONENT SIM TOOLS)
+foreach(part ADAPTERS TRAINING COMPONENT SIM TOOLS EXAMPLES)
   if(SNGNN2D_BUILD_${part})
     string(TOLOWER ${part} dir)
     list(APPEND SNGNN2D_PARTS ${dir})
   endif()
 endforeach()
-if(SNGNN2D_BUILD_COMPONENT)
-  list(APPEND SNGNN2D_PARTS examples)
-endif()
 foreach(dir ${SNGNN2D_PARTS})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()
 
 if(SNGNN2D_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(SNGNN2D_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(SNGNN2D_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# cmake --install: the package config files, the shipped models; cpack -G DEB (docs/packaging.md).
+include(Sngnn2dPackaging)

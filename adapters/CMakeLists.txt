@@ -4,7 +4,10 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(yaml-cpp REQUIRED)
 
-add_library(sngnn2d_adapters
+sngnn2d_add_library(NAME adapters
+  PUBLIC_DEPS sngnn2d::engine
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp
+  SOURCES
   src/grid.cpp
   src/costmap.cpp
   src/world.cpp
@@ -15,12 +18,3 @@ add_library(sngnn2d_adapters
   src/planner_grid.cpp
   src/pgm.cpp
 )
-add_library(sngnn2d::adapters ALIAS sngnn2d_adapters)
-target_include_directories(sngnn2d_adapters PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_compile_features(sngnn2d_adapters PUBLIC cxx_std_20)
-target_link_libraries(sngnn2d_adapters
-  PUBLIC sngnn2d::engine
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs yaml-cpp sngnn2d_build_flags)
-set_target_properties(sngnn2d_adapters PROPERTIES POSITION_INDEPENDENT_CODE ON)

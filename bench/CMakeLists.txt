@@ -1,8 +1,13 @@
 find_package(benchmark REQUIRED)
-# One benchmark program per library; each is added when its source exists.
-foreach(b engine adapters training component)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_${b}.cpp AND TARGET sngnn2d_${b})
-    add_executable(bench_${b} bench_${b}.cpp)
-    target_link_libraries(bench_${b} PRIVATE sngnn2d::${b} benchmark::benchmark sngnn2d_build_flags)
+# One benchmark program per library, bench_<part>.cpp, built when that part is (SNGNN2D_BUILD_<PART>).
+set(benchmarks engine)
+foreach(part ADAPTERS TRAINING COMPONENT)
+  if(SNGNN2D_BUILD_${part})
+    string(TOLOWER ${part} b)
+    list(APPEND benchmarks ${b})
   endif()
+endforeach()
+foreach(b IN LISTS benchmarks)
+  add_executable(bench_${b} bench_${b}.cpp)
+  target_link_libraries(bench_${b} PRIVATE sngnn2d::${b} benchmark::benchmark sngnn2d_build_flags)
 endforeach()

@@ -1,8 +1,8 @@
 # Examples of the component: scene_player (scenes in), costmap_viewer (maps out as PNG),
 # embed_component (the component inside an application's own participant). A README each.
-if(NOT SNGNN2D_BUILD_COMPONENT OR NOT TARGET sngnn2d_component)
-  return()
-endif()
+# Added with SNGNN2D_BUILD_EXAMPLES (needs SNGNN2D_BUILD_COMPONENT). find_package_consumer/ is
+# not part of this build: it is an out-of-tree project built against an installed sngnn2d
+# (tests/install/).
 find_package(CLI11 REQUIRED)
 find_package(OpenCV 4 QUIET COMPONENTS core highgui imgcodecs)
 
@@ -24,5 +24,7 @@ endif()
 
 add_executable(embed_component embed_component/main.cpp)
 target_link_libraries(embed_component PRIVATE sngnn2d::component sngnn2d_build_flags)
+
+sngnn2d_install_programs(scene_player costmap_viewer embed_component)
 
 # Their --help and bad-argument checks are in tests/component/CMakeLists.txt (after enable_testing).

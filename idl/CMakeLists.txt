@@ -43,14 +43,21 @@ function(sngnn2d_idl_package pkg)
     VERBATIM)
   add_library(sngnn2d_idl_${pkg} STATIC ${out}/${pkg}.cxx ${out}/${pkg}PubSubTypes.cxx)
   add_library(sngnn2d::idl_${pkg} ALIAS sngnn2d_idl_${pkg})
-  target_include_directories(sngnn2d_idl_${pkg} SYSTEM PUBLIC $<BUILD_INTERFACE:${out}>)
+  target_include_directories(sngnn2d_idl_${pkg} SYSTEM PUBLIC $<BUILD_INTERFACE:${out}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/sngnn2d/idl/${pkg}>)
   target_compile_features(sngnn2d_idl_${pkg} PUBLIC cxx_std_11)
   target_compile_options(sngnn2d_idl_${pkg} PRIVATE -w)
-  set_target_properties(sngnn2d_idl_${pkg} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(sngnn2d_idl_${pkg} PROPERTIES POSITION_INDEPENDENT_CODE ON
+                        EXPORT_NAME idl_${pkg})
   target_link_libraries(sngnn2d_idl_${pkg} PUBLIC fastrtps fastcdr)
   foreach(dep IN LISTS ARG_DEPENDS)
     target_link_libraries(sngnn2d_idl_${pkg} PUBLIC sngnn2d_idl_${dep})
   endforeach()
+  # Installed as sngnn2d::idl_<package>, its headers in <includedir>/sngnn2d/idl/<package>/.
+  install(TARGETS sngnn2d_idl_${pkg} EXPORT sngnn2dTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES ${out}/${pkg}.h ${out}/${pkg}PubSubTypes.h
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sngnn2d/idl/${pkg})
 endfunction()
 
 sngnn2d_idl_package(builtin_interfaces)
@@ -63,3 +70,5 @@ sngnn2d_idl_package(sngnn2d_msgs DEPENDS builtin_interfaces std_msgs geometry_ms
 add_library(sngnn2d_idl INTERFACE)
 add_library(sngnn2d::idl ALIAS sngnn2d_idl)
 target_link_libraries(sngnn2d_idl INTERFACE sngnn2d_idl_sngnn2d_msgs sngnn2d_idl_nav_msgs)
+set_target_properties(sngnn2d_idl PROPERTIES EXPORT_NAME idl)
+install(TARGETS sngnn2d_idl EXPORT sngnn2dTargets)

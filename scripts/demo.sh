@@ -10,7 +10,8 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bash "$root/scripts/install-deps.sh"
 export SNGNN2D_BUILD_DIR="${SNGNN2D_BUILD_DIR:-$root/build}"
-bash "$root/scripts/build.sh"
+# Only what the demo runs (not the tests), in the tree and configuration scripts/test.sh uses.
+bash "$root/scripts/build.sh" sngnn2d sngnn2d_node scene_player costmap_viewer
 b="$SNGNN2D_BUILD_DIR"
 model="$root/models/sngnn2d.model"
 if [ ! -f "$model" ]; then

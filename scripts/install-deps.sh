@@ -6,6 +6,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config git
+  clang-format dpkg-dev file  # format check (ctest format_check); cpack -G DEB (dpkg-shlibdeps)
   libeigen3-dev nlohmann-json3-dev libcli11-dev libboost-dev libyaml-cpp-dev
   libopencv-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -4,7 +4,11 @@
 # OpenCV (trajectory plots) and nlohmann_json (episodes.json) stay private.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
-add_library(sngnn2d_sim
+sngnn2d_add_library(NAME sim
+  PUBLIC_DEPS sngnn2d::engine sngnn2d::adapters
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs
+  BUILD_ONLY_DEPS nlohmann_json::nlohmann_json
+  SOURCES
   src/geometry.cpp
   src/world.cpp
   src/social_force.cpp
@@ -18,13 +22,3 @@ add_library(sngnn2d_sim
   src/report.cpp
   src/plot.cpp
 )
-add_library(sngnn2d::sim ALIAS sngnn2d_sim)
-target_include_directories(sngnn2d_sim PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_compile_features(sngnn2d_sim PUBLIC cxx_std_20)
-target_link_libraries(sngnn2d_sim
-  PUBLIC sngnn2d::engine sngnn2d::adapters
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
-          sngnn2d_build_flags)
-set_target_properties(sngnn2d_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)

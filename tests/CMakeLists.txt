@@ -40,15 +40,38 @@ function(sngnn2d_add_test name)
     PROPERTIES TIMEOUT ${ARG_TIMEOUT} ${ARG_PROPERTIES} ${env})
 endfunction()
 
-foreach(dir engine ${SNGNN2D_PARTS})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+# The tests of each part that is built (SNGNN2D_BUILD_<PART>); a part that is off takes its tests
+# with it.
+add_subdirectory(engine)
+foreach(part ADAPTERS TRAINING SIM COMPONENT)
+  if(SNGNN2D_BUILD_${part})
+    string(TOLOWER ${part} dir)
     add_subdirectory(${dir})
   endif()
 endforeach()
-add_subdirectory(soak)  # soak test of sngnn2d_node (needs the component; tests/soak/README.md)
+if(SNGNN2D_BUILD_COMPONENT)
+  add_subdirectory(soak)  # soak test of sngnn2d_node (tests/soak/README.md)
+endif()
 
 # Fuzz targets: replay ctests of the committed corpora (every build), libFuzzer binaries with
 # SNGNN2D_BUILD_FUZZERS (tests/fuzz/README.md).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
-  add_subdirectory(fuzz)
+add_subdirectory(fuzz)
+
+# Install this build to a temporary prefix and build the out-of-tree consumer against it (label
+# install); build the .deb and inspect it (label package). Not under sanitizers or libFuzzer:
+# the installed static libraries are instrumented and the consumer does not link the runtime.
+if(SNGNN2D_TEST_PACKAGE AND NOT SNGNN2D_SANITIZE AND NOT SNGNN2D_BUILD_FUZZERS)
+  add_subdirectory(install)
+endif()
+
+# clang-format --dry-run over the tracked C++ sources (label lint, scripts/check-format.sh).
+find_program(SNGNN2D_CLANG_FORMAT clang-format)
+find_program(SNGNN2D_GIT git)
+if(SNGNN2D_CLANG_FORMAT AND SNGNN2D_GIT AND EXISTS ${PROJECT_SOURCE_DIR}/.git
+   AND NOT SNGNN2D_SANITIZE AND NOT SNGNN2D_BUILD_FUZZERS)  # once, in the normal build
+  add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+  set_tests_properties(format_check PROPERTIES LABELS lint TIMEOUT 300)
+else()
+  message(STATUS "format_check not registered (needs clang-format, git and a checkout; not in "
+                 "sanitizer or fuzzer builds)")
 endif()

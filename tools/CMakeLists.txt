@@ -3,20 +3,20 @@ find_package(CLI11 REQUIRED)
 add_executable(sngnn2d main.cpp cmd_infer.cpp cmd_graph.cpp cmd_init_model.cpp)
 target_link_libraries(sngnn2d PRIVATE sngnn2d::engine sngnn2d::adapters CLI11::CLI11
                       sngnn2d_build_flags)
-if(TARGET sngnn2d_training)
-  target_sources(sngnn2d PRIVATE cmd_generate.cpp cmd_bootstrap.cpp cmd_train.cpp
-                 cmd_eval.cpp)
-  target_link_libraries(sngnn2d PRIVATE sngnn2d::training nlohmann_json::nlohmann_json)
-  target_compile_definitions(sngnn2d PRIVATE SNGNN2D_HAVE_TRAINING)
-endif()
-if(TARGET sngnn2d_sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_navsim.cpp)
+# SNGNN2D_BUILD_TOOLS needs the adapters and the training library (top-level CMakeLists.txt).
+target_sources(sngnn2d PRIVATE cmd_generate.cpp cmd_bootstrap.cpp cmd_train.cpp
+               cmd_eval.cpp)
+target_link_libraries(sngnn2d PRIVATE sngnn2d::training nlohmann_json::nlohmann_json)
+target_compile_definitions(sngnn2d PRIVATE SNGNN2D_HAVE_TRAINING)
+if(TARGET sngnn2d_sim)
   target_sources(sngnn2d PRIVATE cmd_navsim.cpp)
   target_link_libraries(sngnn2d PRIVATE sngnn2d::sim)
   target_compile_definitions(sngnn2d PRIVATE SNGNN2D_HAVE_SIM)
   # navsim --via-dds: the maps come from the DDS component over loopback.
   if(TARGET sngnn2d_component)
+    target_sources(sngnn2d PRIVATE dds_cost_source.cpp)
     target_link_libraries(sngnn2d PRIVATE sngnn2d::component)
     target_compile_definitions(sngnn2d PRIVATE SNGNN2D_NAVSIM_DDS)
   endif()
 endif()
-install(TARGETS sngnn2d RUNTIME DESTINATION bin)
+sngnn2d_install_programs(sngnn2d)

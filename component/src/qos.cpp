@@ -5,6 +5,7 @@
 #include <fastrtps/attributes/SubscriberAttributes.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
+#include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fstream>
 #include <set>
@@ -17,10 +18,57 @@ namespace sngnn2d::component {
 
 namespace xml = eprosima::fastrtps::xmlparser;
 
+namespace {
+
+/// The running executable (/proc/self/exe), empty when the link cannot be read.
+std::filesystem::path runningExecutable() {
+  std::error_code ec;
+  auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path() : exe;
+}
+
+/// Whether `path` is `dir` or lies below it (both made absolute and normal first).
+bool isWithin(const std::filesystem::path& path, const std::filesystem::path& dir) {
+  std::error_code ec;
+  const auto p = std::filesystem::weakly_canonical(path, ec);
+  if (ec) return false;
+  const auto d = std::filesystem::weakly_canonical(dir, ec);
+  if (ec) return false;
+  const auto rel = p.lexically_relative(d);
+  return !rel.empty() && *rel.begin() != "..";
+}
+
+bool isFile(const std::filesystem::path& p) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(p, ec);
+}
+
+}  // namespace
+
 std::filesystem::path shippedQosFile() {
+  // 1. The user's choice.
+  if (const char* env = std::getenv("SNGNN2D_QOS_FILE"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  const std::filesystem::path exe = runningExecutable();
+  // 2. A program of the build tree that compiled this file: the source tree's copy.
   const std::filesystem::path source(SNGNN2D_QOS_FILE);
-  if (std::filesystem::exists(source)) return source;
-  return std::filesystem::path(SNGNN2D_INSTALL_PREFIX) / "share/sngnn2d/qos" / source.filename();
+  if (!exe.empty() && isWithin(exe, SNGNN2D_BUILD_TREE) && isFile(source)) return source;
+  // 3. An installed program, wherever the prefix was moved to: <bindir>/../share/sngnn2d/qos/.
+  std::vector<std::filesystem::path> tried;
+  if (!exe.empty()) {
+    const auto relative = (exe.parent_path() / SNGNN2D_QOS_FROM_BINDIR).lexically_normal();
+    if (isFile(relative)) return relative;
+    tried.push_back(relative);
+  }
+  // 4. Any other program linking the library: the install prefix it was configured with.
+  const std::filesystem::path installed(SNGNN2D_INSTALLED_QOS_FILE);
+  if (isFile(installed)) return installed;
+  tried.push_back(installed);
+  std::string places;
+  for (const auto& p : tried) places += (places.empty() ? "'" : ", '") + p.string() + "'";
+  throw ConfigError("shippedQosFile: sngnn2d_qos.xml not found (looked at " + places +
+                    "); set SNGNN2D_QOS_FILE=FILE.xml or pass the file explicitly (--qos)");
 }
 
 void loadQosFile(const std::filesystem::path& file) {

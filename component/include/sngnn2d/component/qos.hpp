@@ -14,8 +14,13 @@
 
 namespace sngnn2d::component {
 
-/// The profiles shipped with sngnn2d (qos/sngnn2d_qos.xml): the build tree's copy, or the
-/// installed one (<prefix>/share/sngnn2d/qos/) when the build tree's is gone.
+/// The profiles shipped with sngnn2d (qos/sngnn2d_qos.xml), the first of (docs/qos.md):
+///  1. $SNGNN2D_QOS_FILE when set and not empty (returned as given, not checked);
+///  2. for a program of the build tree this library was built in: the source tree's file;
+///  3. <folder of the running program>/../share/sngnn2d/qos/sngnn2d_qos.xml, so that an installed
+///     program finds the installed file wherever the prefix is (a moved copy, DESTDIR, a .deb);
+///  4. <install prefix configured at build time>/share/sngnn2d/qos/sngnn2d_qos.xml.
+/// @throws ConfigError naming the places looked at when none of 2-4 exists.
 std::filesystem::path shippedQosFile();
 
 /// Loads one Fast DDS XML file into the process (DomainParticipantFactory).
