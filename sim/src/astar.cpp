@@ -4,9 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <queue>
-#include <sstream>
+#include <string>
 
-#include "sngnn2d/errors.hpp"
+#include "sngnn2d/base/check.hpp"
 
 namespace sngnn2d::sim {
 namespace {
@@ -28,10 +28,9 @@ bool passable(const adapters::GridF& g, int i, int j) {
 }
 
 void checkValue(float v, int i, int j) {
-  if (std::isnan(v) || v < 0.0F) {
-    std::ostringstream msg;
-    msg << "astar: traversal(" << j << ", " << i << ") = " << v << " must be >= 0 or +inf";
-    throw ConfigError(msg.str());
+  if (std::isnan(v) || v < 0.0F) {  // the field's name is only built for the message
+    check::that(false, "astar", "traversal(" + std::to_string(j) + ", " + std::to_string(i) + ")",
+                v, "must be >= 0 or +inf");
   }
 }
 
@@ -39,16 +38,8 @@ void checkValue(float v, int i, int j) {
 
 std::optional<GridPath> astar(const adapters::GridF& traversal, const Eigen::Vector2i& start,
                               const Eigen::Vector2i& goal, const AStarOptions& options) {
-  if (!std::isfinite(options.social_weight) || options.social_weight < 0.0) {
-    std::ostringstream msg;
-    msg << "astar: options.social_weight = " << options.social_weight << " must be finite, >= 0";
-    throw ConfigError(msg.str());
-  }
-  if (!std::isfinite(options.resolution) || options.resolution <= 0.0) {
-    std::ostringstream msg;
-    msg << "astar: options.resolution = " << options.resolution << " must be finite, > 0";
-    throw ConfigError(msg.str());
-  }
+  check::nonNegative(options.social_weight, "astar", "options.social_weight");
+  check::positive(options.resolution, "astar", "options.resolution");
   if (!passable(traversal, start.x(), start.y()) || !passable(traversal, goal.x(), goal.y())) {
     return std::nullopt;
   }

@@ -3,39 +3,30 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
-#include "sngnn2d/errors.hpp"
+#include "sngnn2d/base/check.hpp"
+#include "sngnn2d/base/geometry.hpp"
 
 namespace sngnn2d::sim {
-namespace {
-void requirePositive(const char* where, const char* field, double v) {
-  if (!std::isfinite(v) || v <= 0.0) {
-    std::ostringstream msg;
-    msg << where << ": " << field << " = " << v << " must be finite and > 0";
-    throw ConfigError(msg.str());
-  }
-}
-}  // namespace
 
 void RobotLimits::validate() const {
-  const char* w = "RobotLimits::validate";
-  requirePositive(w, "radius_m", radius_m);
-  requirePositive(w, "max_speed_mps", max_speed_mps);
-  requirePositive(w, "max_accel_mps2", max_accel_mps2);
-  requirePositive(w, "max_decel_mps2", max_decel_mps2);
-  requirePositive(w, "max_angular_speed_rps", max_angular_speed_rps);
-  requirePositive(w, "max_angular_accel_rps2", max_angular_accel_rps2);
+  constexpr const char* kWhere = "RobotLimits::validate";
+  check::positive(radius_m, kWhere, "radius_m");
+  check::positive(max_speed_mps, kWhere, "max_speed_mps");
+  check::positive(max_accel_mps2, kWhere, "max_accel_mps2");
+  check::positive(max_decel_mps2, kWhere, "max_decel_mps2");
+  check::positive(max_angular_speed_rps, kWhere, "max_angular_speed_rps");
+  check::positive(max_angular_accel_rps2, kWhere, "max_angular_accel_rps2");
 }
 
 void TrackerOptions::validate() const {
-  const char* w = "TrackerOptions::validate";
-  requirePositive(w, "lookahead_m", lookahead_m);
-  requirePositive(w, "heading_gain", heading_gain);
-  requirePositive(w, "rotate_in_place_rad", rotate_in_place_rad);
+  constexpr const char* kWhere = "TrackerOptions::validate";
+  check::positive(lookahead_m, kWhere, "lookahead_m");
+  check::positive(heading_gain, kWhere, "heading_gain");
+  check::positive(rotate_in_place_rad, kWhere, "rotate_in_place_rad");
 }
 
-VelocityCommand trackPath(const RobotState& robot, const std::vector<Vec2>& path,
+VelocityCommand trackPath(const RobotState& robot, const std::vector<Point2>& path,
                           const RobotLimits& limits, const TrackerOptions& options) {
   if (path.empty()) return {};
   // Nearest path vertex (paths are replanned from the robot, so it is near the front).
@@ -54,8 +45,8 @@ VelocityCommand trackPath(const RobotState& robot, const std::vector<Vec2>& path
     arc += (path[target + 1] - path[target]).norm();
     ++target;
   }
-  const Vec2 goal = path.back();
-  const Vec2 to = path[target] - robot.position;
+  const Point2 goal = path.back();
+  const Point2 to = path[target] - robot.position;
   if (to.norm() < 1e-9) return {};
   const double alpha = wrapAngle(std::atan2(to.y(), to.x()) - robot.yaw);
   VelocityCommand cmd;

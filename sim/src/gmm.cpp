@@ -2,27 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <vector>
 
-#include "sngnn2d/errors.hpp"
+#include "sngnn2d/base/check.hpp"
 
 namespace sngnn2d::sim {
 
 void GmmParams::validate() const {
-  auto pos = [](const char* field, double v) {
-    if (!std::isfinite(v) || v <= 0.0) {
-      std::ostringstream msg;
-      msg << "GmmParams::validate: " << field << " = " << v << " must be finite and > 0";
-      throw ConfigError(msg.str());
-    }
-  };
-  pos("sigma_front_m", sigma_front_m);
-  pos("sigma_rear_m", sigma_rear_m);
-  pos("sigma_side_m", sigma_side_m);
-  pos("interaction_along_factor", interaction_along_factor);
-  pos("interaction_along_min_m", interaction_along_min_m);
-  pos("interaction_sigma_across_m", interaction_sigma_across_m);
+  constexpr const char* kWhere = "GmmParams::validate";
+  check::positive(sigma_front_m, kWhere, "sigma_front_m");
+  check::positive(sigma_rear_m, kWhere, "sigma_rear_m");
+  check::positive(sigma_side_m, kWhere, "sigma_side_m");
+  check::positive(interaction_along_factor, kWhere, "interaction_along_factor");
+  check::positive(interaction_along_min_m, kWhere, "interaction_along_min_m");
+  check::positive(interaction_sigma_across_m, kWhere, "interaction_sigma_across_m");
 }
 
 namespace {

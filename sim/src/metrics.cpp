@@ -3,24 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
-#include "sngnn2d/errors.hpp"
+#include "sngnn2d/base/check.hpp"
+#include "sngnn2d/base/geometry.hpp"
 
 namespace sngnn2d::sim {
 
 void MetricsOptions::validate() const {
-  auto check = [](const char* f, double v, bool ok) {
-    if (!ok) {
-      std::ostringstream msg;
-      msg << "MetricsOptions::validate: " << f << " = " << v << " must be finite and >= 0";
-      throw ConfigError(msg.str());
-    }
-  };
-  check("intimate_m", intimate_m, std::isfinite(intimate_m) && intimate_m >= 0.0);
-  check("personal_m", personal_m, std::isfinite(personal_m) && personal_m >= 0.0);
-  check("interaction_m", interaction_m, std::isfinite(interaction_m) && interaction_m >= 0.0);
-  check("body_offset_m", body_offset_m, std::isfinite(body_offset_m) && body_offset_m >= 0.0);
+  constexpr const char* kWhere = "MetricsOptions::validate";
+  check::nonNegative(intimate_m, kWhere, "intimate_m");
+  check::nonNegative(personal_m, kWhere, "personal_m");
+  check::nonNegative(interaction_m, kWhere, "interaction_m");
+  check::nonNegative(body_offset_m, kWhere, "body_offset_m");
 }
 
 EpisodeMetrics computeMetrics(const std::vector<TrajectorySample>& samples,
@@ -39,7 +33,7 @@ EpisodeMetrics computeMetrics(const std::vector<TrajectorySample>& samples,
       m.chc += std::abs(wrapAngle(s.yaw - samples[k - 1].yaw));
     }
     double d = kInf;
-    for (const Vec2& h : s.humans) d = std::min(d, (s.robot - h).norm() - options.body_offset_m);
+    for (const Point2& h : s.humans) d = std::min(d, (s.robot - h).norm() - options.body_offset_m);
     m.d_min = std::min(m.d_min, d);
     if (d < options.intimate_m) ++intimate;
     if (d < options.personal_m) ++personal;

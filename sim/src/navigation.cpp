@@ -1,17 +1,16 @@
 #include "sngnn2d/sim/navigation.hpp"
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <mutex>
-#include <sstream>
-#include <thread>
 
 #include "sngnn2d/adapters/planner_grid.hpp"
 #include "sngnn2d/adapters/world.hpp"
+#include "sngnn2d/base/check.hpp"
+#include "sngnn2d/base/parallel.hpp"
 #include "sngnn2d/errors.hpp"
+#include "sngnn2d/model.hpp"
 #include "sngnn2d/sim/planner.hpp"
 
 namespace sngnn2d::sim {
@@ -72,32 +71,48 @@ std::unique_ptr<SocialCostSource> makeSngnn2dMethod(std::shared_ptr<const Engine
   return std::make_unique<Sngnn2dMethod>(std::move(engine));
 }
 
+const std::vector<std::string>& methodNames() {
+  static const std::vector<std::string> names = {"plain", "gmm", "sngnn2d"};
+  return names;
+}
+
+std::unique_ptr<SocialCostSource> makeMethod(std::string_view name,
+                                             std::shared_ptr<const Engine> engine) {
+  if (name == "plain") return makePlainMethod();
+  if (name == "gmm") return makeGmmMethod();
+  if (name == "sngnn2d") {
+    if (!engine) throw ConfigError("makeMethod: method 'sngnn2d' needs an engine (a 2d model)");
+    return makeSngnn2dMethod(std::move(engine));
+  }
+  throw ConfigError("makeMethod: method = '" + std::string(name) +
+                    "' must be plain, gmm or sngnn2d");
+}
+
+std::shared_ptr<const Engine> loadNavigationEngine(const std::filesystem::path& model,
+                                                   EngineOptions options) {
+  Model loaded = loadModel(model);
+  if (loaded.header.kind != ModelKind::Map2D) {
+    throw ModelFileError("loadNavigationEngine: " + model.string() + " is a " +
+                         toString(loaded.header.kind) + " model; navigation needs a 2d model");
+  }
+  return std::make_shared<const Engine>(std::move(loaded), std::move(options));
+}
+
 void NavOptions::validate() const {
   sim.validate();
   tracker.validate();
   metrics.validate();
-  auto check = [](const char* f, double v, bool ok, const char* why) {
-    if (!ok) {
-      std::ostringstream msg;
-      msg << "NavOptions::validate: " << f << " = " << v << " " << why;
-      throw ConfigError(msg.str());
-    }
-  };
-  check("control_rate_hz", control_rate_hz,
-        std::isfinite(control_rate_hz) && control_rate_hz > 0.0 &&
-            control_rate_hz <= 1.0 / sim.dt_s + 1e-9,
-        "must be in (0, 1 / sim.dt_s]");
-  check("timeout_s", timeout_s, std::isfinite(timeout_s) && timeout_s > 0.0, "must be > 0");
-  check("goal_tolerance_m", goal_tolerance_m,
-        std::isfinite(goal_tolerance_m) && goal_tolerance_m > 0.0, "must be > 0");
-  check("social_weight", social_weight, std::isfinite(social_weight) && social_weight >= 0.0,
-        "must be finite and >= 0");
-  check("planner_resolution_m", planner_resolution_m,
-        std::isfinite(planner_resolution_m) && planner_resolution_m > 0.0 &&
-            planner_resolution_m <= 0.5,
-        "must be in (0, 0.5]");
-  check("inflation_margin_m", inflation_margin_m,
-        std::isfinite(inflation_margin_m) && inflation_margin_m >= 0.0, "must be finite and >= 0");
+  constexpr const char* kWhere = "NavOptions::validate";
+  check::that(std::isfinite(control_rate_hz) && control_rate_hz > 0.0 &&
+                  control_rate_hz <= 1.0 / sim.dt_s + 1e-9,
+              kWhere, "control_rate_hz", control_rate_hz, "must be in (0, 1 / sim.dt_s]");
+  check::positive(timeout_s, kWhere, "timeout_s");
+  check::positive(goal_tolerance_m, kWhere, "goal_tolerance_m");
+  check::nonNegative(social_weight, kWhere, "social_weight");
+  check::that(std::isfinite(planner_resolution_m) && planner_resolution_m > 0.0 &&
+                  planner_resolution_m <= 0.5,
+              kWhere, "planner_resolution_m", planner_resolution_m, "must be in (0, 0.5]");
+  check::nonNegative(inflation_margin_m, kWhere, "inflation_margin_m");
 }
 
 EpisodeResult runEpisode(const World& world, const SocialCostSource& method,
@@ -144,7 +159,7 @@ EpisodeResult runEpisode(const World& world, const SocialCostSource& method,
 
   const double period = 1.0 / options.control_rate_hz;
   double next_plan = 0.0;
-  std::vector<Vec2> path;
+  std::vector<Point2> path;
   MapF cost(kMapSize, kMapSize);
   adapters::CostGrid placed;
   double social_ms = 0.0, plan_ms = 0.0;
@@ -209,44 +224,18 @@ std::vector<EpisodeResult> runBatch(const BatchSpec& spec, const SocialCostSourc
   NavOptions nav = options;
   nav.sim.world = world_options;
   const ScenarioSpec scenario = scenarioSpec(spec.scenario);
-  if (spec.episodes < 0) throw ConfigError("runBatch: episodes must be >= 0");
-  if (spec.jobs < 1)
-    throw ConfigError("runBatch: jobs = " + std::to_string(spec.jobs) + " must be >= 1");
+  check::that(spec.episodes >= 0, "runBatch", "episodes", spec.episodes, "must be >= 0");
+  check::that(spec.jobs >= 1, "runBatch", "jobs", spec.jobs, "must be >= 1");
   std::vector<EpisodeResult> results(static_cast<std::size_t>(spec.episodes));
-  std::atomic<int> next{0};
-  std::mutex mutex;
-  std::exception_ptr error;
-  auto worker = [&] {
-    while (true) {
-      const int k = next.fetch_add(1);
-      if (k >= spec.episodes) return;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (error) return;
-      }
-      try {
-        const World world =
-            generateWorld(spec.seed + static_cast<std::uint64_t>(k), scenario, world_options);
-        EpisodeResult r = runEpisode(world, method, nav);
-        std::lock_guard<std::mutex> lock(mutex);
-        results[static_cast<std::size_t>(k)] = std::move(r);
-        if (progress) progress(results[static_cast<std::size_t>(k)]);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        return;
-      }
+  std::mutex mutex;  // serialises the progress calls
+  parallelFor(spec.jobs, results.size(), [&](int /*worker*/, std::size_t k) {
+    const World world = generateWorld(spec.seed + k, scenario, world_options);
+    results[k] = runEpisode(world, method, nav);
+    if (progress) {
+      std::lock_guard<std::mutex> lock(mutex);
+      progress(results[k]);
     }
-  };
-  const int jobs = std::min(spec.jobs, std::max(1, spec.episodes));
-  if (jobs == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> threads;
-    for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
-    for (std::thread& t : threads) t.join();
-  }
-  if (error) std::rethrow_exception(error);
+  });
   return results;
 }
 

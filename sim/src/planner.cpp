@@ -5,20 +5,18 @@
 #include <limits>
 
 #include "sngnn2d/adapters/planner_grid.hpp"
+#include "sngnn2d/base/check.hpp"
 #include "sngnn2d/errors.hpp"
 
 namespace sngnn2d::sim {
 
-adapters::GridGeometry plannerGeometry(const std::vector<Vec2>& room, double resolution_m,
+adapters::GridGeometry plannerGeometry(const std::vector<Point2>& room, double resolution_m,
                                        double margin_m) {
   if (room.empty()) throw ConfigError("plannerGeometry: the room has no points");
-  if (!std::isfinite(resolution_m) || resolution_m <= 0.0) {
-    throw ConfigError("plannerGeometry: resolution_m = " + std::to_string(resolution_m) +
-                      " must be finite and > 0");
-  }
-  Vec2 lo = room.front();
-  Vec2 hi = room.front();
-  for (const Vec2& p : room) {
+  check::positive(resolution_m, "plannerGeometry", "resolution_m");
+  Point2 lo = room.front();
+  Point2 hi = room.front();
+  for (const Point2& p : room) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
@@ -36,7 +34,7 @@ void addObstacles(adapters::GridF& traversal, const adapters::GridGeometry& geom
                   const std::vector<SimObject>& objects, double inflation_m) {
   constexpr float kInf = std::numeric_limits<float>::infinity();
   for (const SimObject& o : objects) {
-    const std::vector<Vec2> fp = o.footprint();
+    const std::vector<Point2> fp = o.footprint();
     const double reach = o.boundingRadius() + inflation_m;
     const int i0 =
         std::max(0, static_cast<int>(std::floor((o.position.x() - reach - geometry.origin_x) /
@@ -54,14 +52,14 @@ void addObstacles(adapters::GridF& traversal, const adapters::GridGeometry& geom
                                             geometry.resolution)));
     for (int j = j0; j <= j1; ++j) {
       for (int i = i0; i <= i1; ++i) {
-        const Vec2 c(geometry.cellCentreX(i), geometry.cellCentreY(j));
+        const Point2 c(geometry.cellCentreX(i), geometry.cellCentreY(j));
         if (distanceToPolygonArea(c, fp) <= inflation_m) traversal(j, i) = kInf;
       }
     }
   }
 }
 
-adapters::GridF staticTraversal(const std::vector<Vec2>& room,
+adapters::GridF staticTraversal(const std::vector<Point2>& room,
                                 const std::vector<SimObject>& objects,
                                 const adapters::GridGeometry& geometry, double inflation_m) {
   adapters::CostGrid zero;
@@ -78,10 +76,10 @@ adapters::GridF staticTraversal(const std::vector<Vec2>& room,
   return std::move(pg.traversal);
 }
 
-std::optional<std::vector<Vec2>> planPath(const adapters::GridF& traversal,
-                                          const adapters::GridGeometry& geometry, const Vec2& from,
-                                          const Vec2& to, const AStarOptions& options,
-                                          double snap_radius_m) {
+std::optional<std::vector<Point2>> planPath(const adapters::GridF& traversal,
+                                            const adapters::GridGeometry& geometry,
+                                            const Point2& from, const Point2& to,
+                                            const AStarOptions& options, double snap_radius_m) {
   const auto from_cell = geometry.cellAt(from.x(), from.y());
   const auto to_cell = geometry.cellAt(to.x(), to.y());
   if (!from_cell || !to_cell) return std::nullopt;
@@ -91,7 +89,7 @@ std::optional<std::vector<Vec2>> planPath(const adapters::GridF& traversal,
   if (!s || !t) return std::nullopt;
   const auto path = astar(traversal, *s, *t, options);
   if (!path) return std::nullopt;
-  std::vector<Vec2> points;
+  std::vector<Point2> points;
   points.reserve(path->cells.size() + 1);
   points.push_back(from);
   for (std::size_t k = 1; k + 1 < path->cells.size(); ++k) {

@@ -4,8 +4,11 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <stdexcept>
+#include <span>
+#include <vector>
 
+#include "sngnn2d/base/file_io.hpp"
+#include "sngnn2d/errors.hpp"
 #include "sngnn2d/sim/report.hpp"
 
 namespace sngnn2d::sim {
@@ -23,9 +26,9 @@ cv::Scalar methodColour(const std::string& method, std::size_t k) {  // BGR
 
 void writeTrajectoryPng(const World& world, const std::vector<const EpisodeResult*>& runs,
                         const std::filesystem::path& path, double pixels_per_m) {
-  if (world.room.empty()) throw std::runtime_error("writeTrajectoryPng: the world has no room");
-  Vec2 lo = world.room.front(), hi = world.room.front();
-  for (const Vec2& p : world.room) {
+  if (world.room.empty()) throw ConfigError("writeTrajectoryPng: the world has no room");
+  Point2 lo = world.room.front(), hi = world.room.front();
+  for (const Point2& p : world.room) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
@@ -37,14 +40,14 @@ void writeTrajectoryPng(const World& world, const std::vector<const EpisodeResul
   const int x_shift = (width - room_width) / 2;
   const int height = static_cast<int>(std::ceil((hi.y() - lo.y()) * k)) + 2 * margin + legend;
   cv::Mat img(height, width, CV_8UC3, cv::Scalar(235, 235, 235));
-  auto px = [&](const Vec2& p) {
+  auto px = [&](const Point2& p) {
     return cv::Point(static_cast<int>(std::lround(x_shift + margin + (p.x() - lo.x()) * k)),
                      static_cast<int>(std::lround(margin + (hi.y() - p.y()) * k)));
   };
-  auto poly = [&](const std::vector<Vec2>& pts) {
+  auto poly = [&](const std::vector<Point2>& pts) {
     std::vector<cv::Point> out;
     out.reserve(pts.size());
-    for (const Vec2& p : pts) out.push_back(px(p));
+    for (const Point2& p : pts) out.push_back(px(p));
     return out;
   };
   const int lw = 2;
@@ -120,9 +123,11 @@ void writeTrajectoryPng(const World& world, const std::vector<const EpisodeResul
     cv::putText(img, text, cv::Point(48, y), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
                 cv::LINE_AA);
   }
-  if (!cv::imwrite(path.string(), img)) {
-    throw std::runtime_error("writeTrajectoryPng: cannot write " + path.string());
+  std::vector<std::uint8_t> png;
+  if (!cv::imencode(".png", img, png)) {
+    throw FileError("writeTrajectoryPng: cannot encode the PNG of " + path.string());
   }
+  writeFileAtomic(path, std::span<const std::uint8_t>(png));
 }
 
 }  // namespace sngnn2d::sim

@@ -1,13 +1,19 @@
 #include "sngnn2d/sim/report.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <iomanip>
 #include <limits>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <stdexcept>
+
+#include "sngnn2d/base/check.hpp"
+#include "sngnn2d/base/file_io.hpp"
+#include "sngnn2d/errors.hpp"
 
 namespace sngnn2d::sim {
 
@@ -155,10 +161,7 @@ std::string pairedComparison(const std::vector<EpisodeResult>& a,
 }
 
 void writeTextFile(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  writeFileAtomic(path, std::string_view(text));
 }
 
 void writeEpisodesJson(const std::vector<EpisodeResult>& results,
@@ -195,6 +198,202 @@ void writeEpisodesJson(const std::vector<EpisodeResult>& results,
     array.push_back(std::move(e));
   }
   writeTextFile(path, array.dump(1) + "\n");
+}
+
+std::string settingsText(const NavOptions& o, const WorldOptions& w) {
+  std::ostringstream s;
+  s << "Settings: robot radius " << o.sim.robot.radius_m << " m, max speed "
+    << o.sim.robot.max_speed_mps << " m/s, accel " << o.sim.robot.max_accel_mps2
+    << " m/s^2, max turn rate " << o.sim.robot.max_angular_speed_rps << " rad/s; simulation step "
+    << o.sim.dt_s << " s; replanning at " << o.control_rate_hz << " Hz; timeout " << o.timeout_s
+    << " s; goal tolerance " << o.goal_tolerance_m << " m; planner grid " << o.planner_resolution_m
+    << " m, walls and objects inflated by " << o.sim.robot.radius_m + o.inflation_margin_m
+    << " m; step cost length * (1 + " << o.social_weight << " * social cost); rooms "
+    << w.room_side_min_m << " to " << w.room_side_max_m << " m a side, L-shaped with probability "
+    << w.l_shape_probability
+    << ". Metrics over the episodes that reached the goal; distances from the robot's body ("
+    << o.metrics.body_offset_m << " m radius) to human centres. success = reached with no "
+    << "collision.\n";
+  return s.str();
+}
+
+EpisodeResult rerunWithTrajectory(const std::string& scenario, std::uint64_t seed,
+                                  const SocialCostSource& method, const NavOptions& options,
+                                  World& world_out, const WorldOptions& world) {
+  // The world options runBatch uses: the reachability check with the robot's own inflation.
+  WorldOptions wo = world;
+  wo.robot_planner_inflation_m = options.sim.robot.radius_m + options.inflation_margin_m;
+  world_out = generateWorld(seed, scenarioSpec(scenario), wo);
+  NavOptions o = options;
+  o.keep_trajectory = true;
+  o.sim.world = wo;
+  return runEpisode(world_out, method, o);
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// create_directories with the failure as FileError naming the run and the folder.
+void makeFolder(const char* where, const std::filesystem::path& folder) {
+  std::error_code error;
+  std::filesystem::create_directories(folder, error);
+  if (error) {
+    throw FileError(std::string(where) + ": cannot create the folder " + folder.string() + ": " +
+                    error.message());
+  }
+}
+
+/// The checks both runs share: counts of episodes, jobs and plots.
+void checkCounts(const char* where, int episodes, int jobs, int plots) {
+  check::that(episodes >= 1, where, "episodes", episodes, "must be >= 1");
+  check::that(jobs >= 1, where, "jobs", jobs, "must be >= 1");
+  check::that(plots >= 0, where, "plots", plots, "must be >= 0");
+}
+
+/// runBatch with the run's progress callbacks.
+std::vector<EpisodeResult> runOneBatch(const std::string& scenario, int episodes,
+                                       std::uint64_t seed, int jobs, const WorldOptions& world,
+                                       const SocialCostSource& method, const NavOptions& options,
+                                       const RunProgress& progress) {
+  BatchSpec batch;
+  batch.scenario = scenario;
+  batch.episodes = episodes;
+  batch.seed = seed;
+  batch.jobs = jobs;
+  batch.world = world;
+  if (progress.batch) progress.batch(method.name(), scenario, episodes);
+  int done = 0;  // runBatch serialises its progress calls
+  ProgressCallback on_episode;
+  if (progress.episode) {
+    on_episode = [&](const EpisodeResult& r) { progress.episode(r, ++done, episodes); };
+  }
+  return runBatch(batch, method, options, on_episode);
+}
+
+}  // namespace
+
+RunOutput runSummary(const SummarySpec& spec, const SocialCostSource& method,
+                     const NavOptions& options, const std::filesystem::path& out,
+                     const RunProgress& progress) {
+  checkCounts("runSummary", spec.episodes, spec.jobs, spec.plots);
+  (void)scenarioSpec(spec.scenario);
+  options.validate();
+  spec.world.validate();
+  makeFolder("runSummary", out);
+  RunOutput output;
+  const auto t0 = Clock::now();
+  output.episodes = runOneBatch(spec.scenario, spec.episodes, spec.seed, spec.jobs, spec.world,
+                                method, options, progress);
+  const double seconds = secondsSince(t0);
+  writeEpisodesJson(output.episodes, out / "episodes.json");
+
+  std::ostringstream md;
+  md << "# navsim: " << method.name() << " on S_" << spec.scenario << "\n\n";
+  if (!spec.command.empty()) md << "Command: `" << spec.command << "`\n\n";
+  for (const std::string& note : spec.notes) md << note << "\n\n";
+  md << markdownTable({summarize(output.episodes)}) << "\n";
+  md << settingsText(options, spec.world) << "\n";
+  md << "Episodes " << spec.seed << " to " << spec.seed + spec.episodes - 1 << " (seed S + k), "
+     << std::fixed << std::setprecision(1) << seconds << " s wall time with " << spec.jobs
+     << " job(s).\n";
+  const int plots = std::min(spec.plots, spec.episodes);
+  if (plots > 0) {
+    makeFolder("runSummary", out / "plots");
+    md << "\nTrajectory plots:\n\n";
+    for (int k = 0; k < plots; ++k) {
+      const std::uint64_t seed = spec.seed + static_cast<std::uint64_t>(k);
+      World world;
+      const EpisodeResult r =
+          rerunWithTrajectory(spec.scenario, seed, method, options, world, spec.world);
+      const std::string name = "plots/seed" + std::to_string(seed) + ".png";
+      writeTrajectoryPng(world, {&r}, out / name);
+      md << "![seed " << seed << "](" << name << ")\n";
+    }
+  }
+  output.markdown = md.str();
+  writeTextFile(out / "summary.md", output.markdown);
+  return output;
+}
+
+RunOutput runReport(const ReportSpec& spec, const std::vector<const SocialCostSource*>& methods,
+                    const NavOptions& options, const std::filesystem::path& out,
+                    const RunProgress& progress) {
+  checkCounts("runReport", spec.episodes, spec.jobs, spec.plots);
+  for (const std::string& s : spec.scenarios) (void)scenarioSpec(s);
+  for (std::size_t k = 0; k < methods.size(); ++k) {
+    if (methods[k] == nullptr) {
+      throw ConfigError("runReport: methods[" + std::to_string(k) + "] is null");
+    }
+  }
+  options.validate();
+  spec.world.validate();
+  makeFolder("runReport", out / "plots");
+  RunOutput output;
+  const auto t0 = Clock::now();
+  std::map<std::string, std::vector<EpisodeResult>> by_method;
+  std::map<std::string, std::vector<BatchSummary>> summaries;
+  for (const SocialCostSource* method : methods) {
+    for (const std::string& scenario : spec.scenarios) {
+      auto results = runOneBatch(scenario, spec.episodes, spec.seed, spec.jobs, spec.world, *method,
+                                 options, progress);
+      summaries[method->name()].push_back(summarize(results));
+      for (auto& r : results) {
+        by_method[method->name()].push_back(r);
+        output.episodes.push_back(std::move(r));
+      }
+    }
+  }
+  const double seconds = secondsSince(t0);
+  writeEpisodesJson(output.episodes, out / "episodes.json");
+
+  std::ostringstream md;
+  md << "# Navigation evaluation\n\n";
+  if (!spec.command.empty()) md << "Command: `" << spec.command << "`\n\n";
+  for (const std::string& n : spec.notes) md << n << "\n\n";
+  md << settingsText(options, spec.world) << "\n";
+  md << "Episodes " << spec.seed << " to " << spec.seed + spec.episodes - 1
+     << " of each scenario type, the same for every method. Wall time " << std::fixed
+     << std::setprecision(0) << seconds << " s with " << spec.jobs << " job(s).\n\n";
+  for (const SocialCostSource* method : methods) {
+    md << "## " << method->name() << "\n\n" << markdownTable(summaries[method->name()]) << "\n";
+  }
+  const auto have = [&](const std::string& m) { return by_method.count(m) > 0; };
+  const std::pair<const char*, const char*> pairs[] = {
+      {"sngnn2d", "gmm"}, {"sngnn2d", "plain"}, {"gmm", "plain"}};
+  bool any_pair = false;
+  for (const auto& [a, b] : pairs) {
+    if (!have(a) || !have(b)) continue;
+    if (!any_pair) md << "## Paired comparisons\n\n";
+    any_pair = true;
+    md << pairedComparison(by_method[a], by_method[b]) << "\n";
+  }
+  const int plots = std::min(spec.plots, spec.episodes);
+  if (plots > 0 && !methods.empty()) {
+    md << "## Trajectories\n\n";
+    for (const std::string& scenario : spec.scenarios) {
+      for (int k = 0; k < plots; ++k) {
+        const std::uint64_t seed = spec.seed + static_cast<std::uint64_t>(k);
+        World world;
+        std::vector<EpisodeResult> runs;
+        for (const SocialCostSource* method : methods) {
+          runs.push_back(rerunWithTrajectory(scenario, seed, *method, options, world, spec.world));
+        }
+        std::vector<const EpisodeResult*> ptrs;
+        for (const auto& r : runs) ptrs.push_back(&r);
+        const std::string name = "plots/S" + scenario + "_seed" + std::to_string(seed) + ".png";
+        writeTrajectoryPng(world, ptrs, out / name);
+        md << "![S_" << scenario << " seed " << seed << "](" << name << ")\n";
+      }
+    }
+  }
+  output.markdown = md.str();
+  writeTextFile(out / "report.md", output.markdown);
+  return output;
 }
 
 }  // namespace sngnn2d::sim

@@ -2,40 +2,30 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
+#include "sngnn2d/base/check.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/sim/planner.hpp"
 
 namespace sngnn2d::sim {
 
 void SimOptions::validate() const {
-  auto check = [](const char* f, double v, bool ok, const char* why) {
-    if (!ok) {
-      std::ostringstream msg;
-      msg << "SimOptions::validate: " << f << " = " << v << " " << why;
-      throw ConfigError(msg.str());
-    }
-  };
-  check("dt_s", dt_s, std::isfinite(dt_s) && dt_s > 0.0 && dt_s <= 0.05, "must be in (0, 0.05]");
+  constexpr const char* kWhere = "SimOptions::validate";
+  check::that(std::isfinite(dt_s) && dt_s > 0.0 && dt_s <= 0.05, kWhere, "dt_s", dt_s,
+              "must be in (0, 0.05]");
   social_force.validate();
   robot.validate();
   world.validate();
-  check("walker_goal_tolerance_m", walker_goal_tolerance_m,
-        std::isfinite(walker_goal_tolerance_m) && walker_goal_tolerance_m > 0.0, "must be > 0");
-  check("walker_stall_s", walker_stall_s, std::isfinite(walker_stall_s) && walker_stall_s > 0.0,
-        "must be > 0");
-  check("walker_lookahead_m", walker_lookahead_m,
-        std::isfinite(walker_lookahead_m) && walker_lookahead_m > 0.0, "must be > 0");
-  check("walker_planner_resolution_m", walker_planner_resolution_m,
-        std::isfinite(walker_planner_resolution_m) && walker_planner_resolution_m > 0.0,
-        "must be > 0");
+  check::positive(walker_goal_tolerance_m, kWhere, "walker_goal_tolerance_m");
+  check::positive(walker_stall_s, kWhere, "walker_stall_s");
+  check::positive(walker_lookahead_m, kWhere, "walker_lookahead_m");
+  check::positive(walker_planner_resolution_m, kWhere, "walker_planner_resolution_m");
 }
 
 struct Simulator::WalkerState {
   explicit WalkerState(std::uint64_t seed) : rng(seed) {}
   Rng rng;
-  std::vector<Vec2> path;
+  std::vector<Point2> path;
   std::size_t progress = 0;  ///< index of the path point nearest the walker, non-decreasing
   double best_goal_distance = 0.0;
   double last_progress_time = 0.0;
@@ -71,7 +61,7 @@ void Simulator::planWalker(std::size_t k) {
   WalkerState& w = walkers_[k];
   const auto path = planPath(walker_traversal_, walker_geometry_, h.position, h.goal,
                              AStarOptions{0.0, options_.walker_planner_resolution_m}, 1.0);
-  w.path = path ? *path : std::vector<Vec2>{h.position, h.goal};
+  w.path = path ? *path : std::vector<Point2>{h.position, h.goal};
   w.progress = 0;
   w.best_goal_distance = (h.goal - h.position).norm();
   w.last_progress_time = time_;
@@ -81,13 +71,13 @@ bool Simulator::drawWalkerGoal(std::size_t k) {
   SimHuman& h = humans_[walker_index_[k]];
   WalkerState& w = walkers_[k];
   const WorldOptions& wo = options_.world;
-  Vec2 lo = world_.room.front(), hi = world_.room.front();
-  for (const Vec2& p : world_.room) {
+  Point2 lo = world_.room.front(), hi = world_.room.front();
+  for (const Point2& p : world_.room) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
   for (int t = 0; t < 200; ++t) {
-    const Vec2 g(w.rng.uniform(lo.x(), hi.x()), w.rng.uniform(lo.y(), hi.y()));
+    const Point2 g(w.rng.uniform(lo.x(), hi.x()), w.rng.uniform(lo.y(), hi.y()));
     if (!pointInPolygon(g, world_.room) ||
         distanceToSegments(g, walls_) < wo.walker_wall_clearance_m)
       continue;
@@ -148,7 +138,7 @@ void Simulator::step(const VelocityCommand& command) {
       if (j != hi) others.push_back(agents[j]);
     }
     others.push_back(robot_agent);
-    const Vec2 f = socialForce(walker, others, obstacle_edges_, sf);
+    const Point2 f = socialForce(walker, others, obstacle_edges_, sf);
     integrateWalker(walker, f, walls_, world_.room, sf, dt);
     h.position = walker.position;
     h.velocity = walker.velocity;
@@ -158,7 +148,7 @@ void Simulator::step(const VelocityCommand& command) {
   // 2. The robot; steps into walls or objects are refused.
   const RobotLimits& lim = options_.robot;
   RobotState moved = stepRobot(robot_, command, lim, dt);
-  auto clearance = [&](const Vec2& p) {
+  auto clearance = [&](const Point2& p) {
     if (!pointInPolygon(p, world_.room)) return 0.0;
     double c = distanceToSegments(p, walls_);
     for (const SimObject& o : world_.objects)

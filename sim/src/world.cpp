@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 
+#include "sngnn2d/base/check.hpp"
+#include "sngnn2d/base/geometry.hpp"
+#include "sngnn2d/base/rng.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/sim/planner.hpp"
-#include "sngnn2d/sim/rng.hpp"
 
 namespace sngnn2d::sim {
 
@@ -24,7 +25,7 @@ std::string toString(ObjectKind kind) {
   return "object";
 }
 
-std::vector<Vec2> SimObject::footprint() const {
+std::vector<Point2> SimObject::footprint() const {
   return rectangleCorners(position, yaw, length_m, width_m);
 }
 
@@ -40,98 +41,51 @@ ScenarioSpec scenarioSpec(const std::string& name) {
 }
 
 void WorldOptions::validate() const {
-  auto fail = [](const std::string& field, double v, const std::string& why) {
-    std::ostringstream msg;
-    msg << "WorldOptions::validate: " << field << " = " << v << " " << why;
-    throw ConfigError(msg.str());
-  };
-  auto positive = [&](const char* f, double v) {
-    if (!std::isfinite(v) || v <= 0.0) fail(f, v, "must be finite and > 0");
-  };
-  auto nonneg = [&](const char* f, double v) {
-    if (!std::isfinite(v) || v < 0.0) fail(f, v, "must be finite and >= 0");
-  };
-  auto prob = [&](const char* f, double v) {
-    if (!(v >= 0.0 && v <= 1.0)) fail(f, v, "must be in [0, 1]");
-  };
-  positive("room_side_min_m", room_side_min_m);
-  if (!(room_side_max_m >= room_side_min_m) || !std::isfinite(room_side_max_m)) {
-    fail("room_side_max_m", room_side_max_m, "must be finite and >= room_side_min_m");
-  }
-  prob("l_shape_probability", l_shape_probability);
-  positive("l_arm_min_m", l_arm_min_m);
-  positive("l_notch_min_m", l_notch_min_m);
-  if (l_arm_min_m + l_notch_min_m > room_side_min_m) {
-    fail("l_arm_min_m + l_notch_min_m", l_arm_min_m + l_notch_min_m,
-         "must not exceed room_side_min_m");
-  }
-  nonneg("wall_clearance_m", wall_clearance_m);
-  nonneg("walker_wall_clearance_m", walker_wall_clearance_m);
-  nonneg("entity_spacing_m", entity_spacing_m);
-  positive("human_radius_m", human_radius_m);
-  prob("pair_probability", pair_probability);
-  prob("object_probability", object_probability);
-  positive("pair_distance_min_m", pair_distance_min_m);
-  if (!(pair_distance_max_m >= pair_distance_min_m)) {
-    fail("pair_distance_max_m", pair_distance_max_m, "must be >= pair_distance_min_m");
-  }
-  nonneg("object_gap_min_m", object_gap_min_m);
-  if (!(object_gap_max_m >= object_gap_min_m)) {
-    fail("object_gap_max_m", object_gap_max_m, "must be >= object_gap_min_m");
-  }
-  if (extra_objects_max < 0) fail("extra_objects_max", extra_objects_max, "must be >= 0");
-  positive("walker_speed_min_mps", walker_speed_min_mps);
-  if (!(walker_speed_max_mps >= walker_speed_min_mps)) {
-    fail("walker_speed_max_mps", walker_speed_max_mps, "must be >= walker_speed_min_mps");
-  }
-  nonneg("walker_goal_min_distance_m", walker_goal_min_distance_m);
-  nonneg("robot_wall_clearance_m", robot_wall_clearance_m);
-  nonneg("robot_entity_clearance_m", robot_entity_clearance_m);
-  nonneg("start_goal_min_m", start_goal_min_m);
-  nonneg("robot_planner_inflation_m", robot_planner_inflation_m);
-  if (max_attempts < 1) fail("max_attempts", max_attempts, "must be >= 1");
+  constexpr const char* kWhere = "WorldOptions::validate";
+  check::positive(room_side_min_m, kWhere, "room_side_min_m");
+  check::that(std::isfinite(room_side_max_m) && room_side_max_m >= room_side_min_m, kWhere,
+              "room_side_max_m", room_side_max_m, "must be finite and >= room_side_min_m");
+  check::inRange(l_shape_probability, 0.0, 1.0, kWhere, "l_shape_probability");
+  check::positive(l_arm_min_m, kWhere, "l_arm_min_m");
+  check::positive(l_notch_min_m, kWhere, "l_notch_min_m");
+  check::that(l_arm_min_m + l_notch_min_m <= room_side_min_m, kWhere, "l_arm_min_m + l_notch_min_m",
+              l_arm_min_m + l_notch_min_m, "must not exceed room_side_min_m");
+  check::nonNegative(wall_clearance_m, kWhere, "wall_clearance_m");
+  check::nonNegative(walker_wall_clearance_m, kWhere, "walker_wall_clearance_m");
+  check::nonNegative(entity_spacing_m, kWhere, "entity_spacing_m");
+  check::positive(human_radius_m, kWhere, "human_radius_m");
+  check::inRange(pair_probability, 0.0, 1.0, kWhere, "pair_probability");
+  check::inRange(object_probability, 0.0, 1.0, kWhere, "object_probability");
+  check::positive(pair_distance_min_m, kWhere, "pair_distance_min_m");
+  check::that(pair_distance_max_m >= pair_distance_min_m, kWhere, "pair_distance_max_m",
+              pair_distance_max_m, "must be >= pair_distance_min_m");
+  check::nonNegative(object_gap_min_m, kWhere, "object_gap_min_m");
+  check::that(object_gap_max_m >= object_gap_min_m, kWhere, "object_gap_max_m", object_gap_max_m,
+              "must be >= object_gap_min_m");
+  check::that(extra_objects_max >= 0, kWhere, "extra_objects_max", extra_objects_max,
+              "must be >= 0");
+  check::positive(walker_speed_min_mps, kWhere, "walker_speed_min_mps");
+  check::that(walker_speed_max_mps >= walker_speed_min_mps, kWhere, "walker_speed_max_mps",
+              walker_speed_max_mps, "must be >= walker_speed_min_mps");
+  check::nonNegative(walker_goal_min_distance_m, kWhere, "walker_goal_min_distance_m");
+  check::nonNegative(robot_wall_clearance_m, kWhere, "robot_wall_clearance_m");
+  check::nonNegative(robot_entity_clearance_m, kWhere, "robot_entity_clearance_m");
+  check::nonNegative(start_goal_min_m, kWhere, "start_goal_min_m");
+  check::nonNegative(robot_planner_inflation_m, kWhere, "robot_planner_inflation_m");
+  check::that(max_attempts >= 1, kWhere, "max_attempts", max_attempts, "must be >= 1");
 }
 
 namespace {
 
 /// A placed entity's circle, for spacing checks.
 struct Disc {
-  Vec2 centre;
+  Point2 centre;
   double radius;
 };
 
-struct Layout {
-  const WorldOptions& opt;
-  std::vector<Vec2> room;
-  std::vector<Segment> walls;
-  Vec2 lo, hi;
-  std::vector<Disc> discs;
-
-  bool inRoom(const Vec2& p, double clearance) const {
-    return pointInPolygon(p, room) && distanceToSegments(p, walls) >= clearance;
-  }
-  bool spaced(const Vec2& p, double radius) const {
-    for (const Disc& d : discs) {
-      if ((d.centre - p).norm() < d.radius + radius + opt.entity_spacing_m) return false;
-    }
-    return true;
-  }
-  bool footprintInRoom(const std::vector<Vec2>& fp) const {
-    for (const Vec2& c : fp) {
-      if (!pointInPolygon(c, room) || distanceToSegments(c, walls) < 0.05) return false;
-    }
-    // A corner of an L room could poke into the footprint even with all corners inside.
-    for (const Vec2& r : room) {
-      if (pointInPolygon(r, fp)) return false;
-    }
-    return true;
-  }
-  Vec2 randomPoint(Rng& rng) const {
-    return {rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y())};
-  }
-};
-
-std::vector<Vec2> drawRoom(Rng& rng, const WorldOptions& opt, bool& l_shaped) {
+/// Step 1: the room polygon, counter-clockwise, its bounding box's lower-left corner at the
+/// origin. Draws: width, height, whether an L; for an L the notch's two sides and its corner.
+std::vector<Point2> drawRoom(Rng& rng, const WorldOptions& opt, bool& l_shaped) {
   const double w = rng.uniform(opt.room_side_min_m, opt.room_side_max_m);
   const double h = rng.uniform(opt.room_side_min_m, opt.room_side_max_m);
   l_shaped = rng.bernoulli(opt.l_shape_probability);
@@ -156,6 +110,7 @@ std::vector<Vec2> drawRoom(Rng& rng, const WorldOptions& opt, bool& l_shaped) {
   }
 }
 
+/// An object of a random kind (one draw) with that kind's footprint size; pose left to the caller.
 SimObject makeObject(Rng& rng, EntityId id) {
   SimObject o;
   o.id = id;
@@ -178,168 +133,247 @@ SimObject makeObject(Rng& rng, EntityId id) {
   return o;
 }
 
-/// One attempt at a full layout; false when something did not fit.
+/// The placement steps after the room (2 to 5), in the order drawLayout calls them. Every step
+/// tries up to opt.max_attempts random positions; a step that returns false means the layout
+/// did not fit and the whole layout is redrawn (the draws made so far stay consumed, so a seed
+/// still gives one world).
+class Placement {
+ public:
+  Placement(Rng& rng, const WorldOptions& opt, World& world)
+      : rng_(rng), opt_(opt), world_(world), walls_(polygonEdges(world.room)) {
+    lo_ = hi_ = world.room.front();
+    for (const Point2& p : world.room) {
+      lo_ = lo_.cwiseMin(p);
+      hi_ = hi_.cwiseMax(p);
+    }
+  }
+
+  /// Step 2: `count` standing humans. For each new group one draw picks: with pair_probability
+  /// (when two or more remain) a facing pair, with object_probability a human facing an object,
+  /// otherwise a lone human.
+  bool standingHumans(int count) {
+    while (count > 0) {
+      const double u = rng_.uniform01();
+      if (count >= 2 && u < opt_.pair_probability) {
+        if (!facingPair()) return false;
+        count -= 2;
+      } else if (u < opt_.pair_probability + opt_.object_probability) {
+        if (!humanWithObject()) return false;
+        count -= 1;
+      } else {
+        if (!loneHuman()) return false;
+        count -= 1;
+      }
+    }
+    return true;
+  }
+
+  /// Step 3: 0 to extra_objects_max objects nobody interacts with; one that does not fit is left
+  /// out (never a reason to redraw).
+  void extraObjects() {
+    const int extra = rng_.uniformInt(opt_.extra_objects_max + 1);
+    for (int k = 0; k < extra; ++k) {
+      SimObject o = makeObject(rng_, 0);
+      for (int t = 0; t < opt_.max_attempts; ++t) {
+        o.position = randomPoint();
+        o.yaw = rng_.uniform(-std::numbers::pi, std::numbers::pi);
+        if (!footprintInRoom(o.footprint()) || !spaced(o.position, o.boundingRadius())) continue;
+        addObject(o);
+        break;
+      }
+    }
+  }
+
+  /// Step 4: `count` walking humans, each a start and a first goal; their later goals come from
+  /// each walker's own stream (simulator.hpp).
+  bool walkingHumans(int count) {
+    for (int k = 0; k < count; ++k) {
+      if (!walkingHuman()) return false;
+    }
+    return true;
+  }
+
+  /// Step 5: the robot's start and goal, clear of walls, people and object footprints, far enough
+  /// apart and connected on the robot's planner grid; then its initial heading.
+  bool robot() {
+    const double diagonal = (hi_ - lo_).norm();
+    const double min_sg = std::min(opt_.start_goal_min_m, 0.6 * diagonal);
+    const adapters::GridGeometry geometry = plannerGeometry(world_.room, 0.1);
+    const adapters::GridF traversal =
+        staticTraversal(world_.room, world_.objects, geometry, opt_.robot_planner_inflation_m);
+    for (int t = 0; t < opt_.max_attempts; ++t) {
+      const Point2 s = randomPoint();
+      const Point2 g = randomPoint();
+      if ((s - g).norm() < min_sg || !robotClear(s) || !robotClear(g)) continue;
+      if (!planPath(traversal, geometry, s, g, AStarOptions{0.0, 0.1}, 0.0)) continue;
+      world_.robot_start = s;
+      world_.robot_goal = g;
+      world_.robot_start_yaw = rng_.uniform(-std::numbers::pi, std::numbers::pi);
+      return true;
+    }
+    return false;
+  }
+
+ private:
+  /// Two standing humans facing each other pair_distance_min_m to _max_m apart, interacting.
+  bool facingPair() {
+    const double hr = opt_.human_radius_m;
+    for (int t = 0; t < opt_.max_attempts; ++t) {
+      const Point2 p = randomPoint();
+      const double yaw = rng_.uniform(-std::numbers::pi, std::numbers::pi);
+      const double d = rng_.uniform(opt_.pair_distance_min_m, opt_.pair_distance_max_m);
+      const Point2 q = p + d * headingVector(yaw);
+      if (!inRoom(p, opt_.wall_clearance_m) || !inRoom(q, opt_.wall_clearance_m)) continue;
+      if (!spaced(p, hr) || !spaced(q, hr)) continue;
+      const EntityId a = next_id_;
+      addStandingHuman(p, yaw);
+      addStandingHuman(q, yaw + std::numbers::pi);
+      world_.interactions.push_back({a, a + 1});
+      return true;
+    }
+    return false;
+  }
+
+  /// A standing human facing an object straight ahead, object_gap_min_m to _max_m between body
+  /// and object, the object turned towards the human; interacting.
+  bool humanWithObject() {
+    const double hr = opt_.human_radius_m;
+    for (int t = 0; t < opt_.max_attempts; ++t) {
+      const Point2 p = randomPoint();
+      const double yaw = rng_.uniform(-std::numbers::pi, std::numbers::pi);
+      SimObject o = makeObject(rng_, 0);
+      const double d =
+          hr + 0.5 * o.length_m + rng_.uniform(opt_.object_gap_min_m, opt_.object_gap_max_m);
+      o.position = p + d * headingVector(yaw);
+      o.yaw = wrapAngle(yaw + std::numbers::pi);  // the object faces the human
+      if (!inRoom(p, opt_.wall_clearance_m) || !footprintInRoom(o.footprint())) continue;
+      if (!spaced(p, hr) || !spaced(o.position, o.boundingRadius())) continue;
+      const EntityId h = next_id_;
+      addStandingHuman(p, yaw);
+      world_.interactions.push_back({h, addObject(o)});
+      return true;
+    }
+    return false;
+  }
+
+  /// A standing human alone, uniform heading.
+  bool loneHuman() {
+    for (int t = 0; t < opt_.max_attempts; ++t) {
+      const Point2 p = randomPoint();
+      const double yaw = rng_.uniform(-std::numbers::pi, std::numbers::pi);
+      if (!inRoom(p, opt_.wall_clearance_m) || !spaced(p, opt_.human_radius_m)) continue;
+      addStandingHuman(p, yaw);
+      return true;
+    }
+    return false;
+  }
+
+  /// One walking human: a start, a goal at least walker_goal_min_distance_m away, a speed.
+  bool walkingHuman() {
+    const int tries = opt_.max_attempts;
+    for (int t = 0; t < tries; ++t) {
+      const Point2 p = randomPoint();
+      if (!inRoom(p, opt_.walker_wall_clearance_m) || !spaced(p, opt_.human_radius_m)) continue;
+      Point2 g;
+      bool goal_ok = false;
+      for (int s = 0; s < tries && !goal_ok; ++s) {
+        g = randomPoint();
+        goal_ok = inRoom(g, opt_.walker_wall_clearance_m) &&
+                  (g - p).norm() >= opt_.walker_goal_min_distance_m;
+      }
+      if (!goal_ok) continue;
+      SimHuman h;
+      h.id = next_id_++;
+      h.position = p;
+      h.walking = true;
+      h.desired_speed = rng_.uniform(opt_.walker_speed_min_mps, opt_.walker_speed_max_mps);
+      h.goal = g;
+      h.yaw = std::atan2(g.y() - p.y(), g.x() - p.x());
+      world_.humans.push_back(h);
+      discs_.push_back({p, opt_.human_radius_m});
+      return true;
+    }
+    return false;
+  }
+
+  void addStandingHuman(const Point2& p, double yaw) {
+    SimHuman h;
+    h.id = next_id_++;
+    h.position = p;
+    h.yaw = wrapAngle(yaw);
+    world_.humans.push_back(h);
+    discs_.push_back({p, opt_.human_radius_m});
+  }
+
+  /// Gives `o` the next id, adds it and returns the id.
+  EntityId addObject(SimObject o) {
+    o.id = next_id_++;
+    discs_.push_back({o.position, o.boundingRadius()});
+    world_.objects.push_back(std::move(o));
+    return world_.objects.back().id;
+  }
+
+  Point2 randomPoint() { return {rng_.uniform(lo_.x(), hi_.x()), rng_.uniform(lo_.y(), hi_.y())}; }
+
+  bool inRoom(const Point2& p, double clearance) const {
+    return pointInPolygon(p, world_.room) && distanceToSegments(p, walls_) >= clearance;
+  }
+  bool spaced(const Point2& p, double radius) const {
+    for (const Disc& d : discs_) {
+      if ((d.centre - p).norm() < d.radius + radius + opt_.entity_spacing_m) return false;
+    }
+    return true;
+  }
+  bool footprintInRoom(const std::vector<Point2>& fp) const {
+    for (const Point2& c : fp) {
+      if (!pointInPolygon(c, world_.room) || distanceToSegments(c, walls_) < 0.05) return false;
+    }
+    // A corner of an L room could poke into the footprint even with all corners inside.
+    for (const Point2& r : world_.room) {
+      if (pointInPolygon(r, fp)) return false;
+    }
+    return true;
+  }
+  bool robotClear(const Point2& p) const {
+    if (!inRoom(p, opt_.robot_wall_clearance_m)) return false;
+    for (const SimHuman& h : world_.humans) {
+      if ((h.position - p).norm() < opt_.robot_entity_clearance_m) return false;
+    }
+    for (const SimObject& o : world_.objects) {
+      if (distanceToPolygonArea(p, o.footprint()) < opt_.robot_entity_clearance_m) return false;
+    }
+    return true;
+  }
+
+  Rng& rng_;
+  const WorldOptions& opt_;
+  World& world_;
+  std::vector<Segment> walls_;
+  Point2 lo_, hi_;           ///< the room's bounding box
+  std::vector<Disc> discs_;  ///< what is placed so far, for spacing
+  EntityId next_id_ = 1;
+};
+
+/// One attempt at a full layout (steps 1 to 5); false when something did not fit.
 bool drawLayout(Rng& rng, const ScenarioSpec& spec, const WorldOptions& opt, World& world) {
   world.humans.clear();
   world.objects.clear();
   world.interactions.clear();
   world.room = drawRoom(rng, opt, world.l_shaped);
-  Layout lay{opt, world.room, polygonEdges(world.room), world.room.front(), world.room.front(), {}};
-  for (const Vec2& p : world.room) {
-    lay.lo = lay.lo.cwiseMin(p);
-    lay.hi = lay.hi.cwiseMax(p);
-  }
-  const double hr = opt.human_radius_m;
-  EntityId next_id = 1;
-  const int tries = opt.max_attempts;
-
-  auto standingHuman = [&](const Vec2& p, double yaw) {
-    SimHuman h;
-    h.id = next_id++;
-    h.position = p;
-    h.yaw = wrapAngle(yaw);
-    world.humans.push_back(h);
-    lay.discs.push_back({p, hr});
-  };
-
-  // Standing humans: facing pairs, human-object interactions, lone humans.
-  int remaining = spec.standing;
-  while (remaining > 0) {
-    const double u = rng.uniform01();
-    bool placed = false;
-    if (remaining >= 2 && u < opt.pair_probability) {
-      for (int t = 0; t < tries && !placed; ++t) {
-        const Vec2 p = lay.randomPoint(rng);
-        const double yaw = rng.uniform(-std::numbers::pi, std::numbers::pi);
-        const double d = rng.uniform(opt.pair_distance_min_m, opt.pair_distance_max_m);
-        const Vec2 q = p + d * headingVector(yaw);
-        if (!lay.inRoom(p, opt.wall_clearance_m) || !lay.inRoom(q, opt.wall_clearance_m)) continue;
-        if (!lay.spaced(p, hr) || !lay.spaced(q, hr)) continue;
-        const EntityId a = next_id;
-        standingHuman(p, yaw);
-        standingHuman(q, yaw + std::numbers::pi);
-        world.interactions.push_back({a, a + 1});
-        placed = true;
-      }
-      if (!placed) return false;
-      remaining -= 2;
-      continue;
-    }
-    if (u < opt.pair_probability + opt.object_probability) {
-      for (int t = 0; t < tries && !placed; ++t) {
-        const Vec2 p = lay.randomPoint(rng);
-        const double yaw = rng.uniform(-std::numbers::pi, std::numbers::pi);
-        SimObject o = makeObject(rng, 0);
-        const double d =
-            hr + 0.5 * o.length_m + rng.uniform(opt.object_gap_min_m, opt.object_gap_max_m);
-        o.position = p + d * headingVector(yaw);
-        o.yaw = wrapAngle(yaw + std::numbers::pi);  // the object faces the human
-        if (!lay.inRoom(p, opt.wall_clearance_m) || !lay.footprintInRoom(o.footprint())) continue;
-        if (!lay.spaced(p, hr) || !lay.spaced(o.position, o.boundingRadius())) continue;
-        const EntityId h = next_id;
-        standingHuman(p, yaw);
-        o.id = next_id++;
-        world.objects.push_back(o);
-        lay.discs.push_back({o.position, o.boundingRadius()});
-        world.interactions.push_back({h, o.id});
-        placed = true;
-      }
-      if (!placed) return false;
-      remaining -= 1;
-      continue;
-    }
-    for (int t = 0; t < tries && !placed; ++t) {
-      const Vec2 p = lay.randomPoint(rng);
-      const double yaw = rng.uniform(-std::numbers::pi, std::numbers::pi);
-      if (!lay.inRoom(p, opt.wall_clearance_m) || !lay.spaced(p, hr)) continue;
-      standingHuman(p, yaw);
-      placed = true;
-    }
-    if (!placed) return false;
-    remaining -= 1;
-  }
-
-  // Objects nobody interacts with.
-  const int extra = rng.uniformInt(opt.extra_objects_max + 1);
-  for (int k = 0; k < extra; ++k) {
-    SimObject o = makeObject(rng, 0);
-    for (int t = 0; t < tries; ++t) {
-      o.position = lay.randomPoint(rng);
-      o.yaw = rng.uniform(-std::numbers::pi, std::numbers::pi);
-      if (!lay.footprintInRoom(o.footprint()) || !lay.spaced(o.position, o.boundingRadius()))
-        continue;
-      o.id = next_id++;
-      world.objects.push_back(o);
-      lay.discs.push_back({o.position, o.boundingRadius()});
-      break;
-    }
-  }
-
-  // Walking humans: start and first goal; later goals come from each walker's own stream.
-  for (int k = 0; k < spec.walking; ++k) {
-    bool placed = false;
-    for (int t = 0; t < tries && !placed; ++t) {
-      const Vec2 p = lay.randomPoint(rng);
-      if (!lay.inRoom(p, opt.walker_wall_clearance_m) || !lay.spaced(p, hr)) continue;
-      Vec2 g;
-      bool goal_ok = false;
-      for (int s = 0; s < tries && !goal_ok; ++s) {
-        g = lay.randomPoint(rng);
-        goal_ok = lay.inRoom(g, opt.walker_wall_clearance_m) &&
-                  (g - p).norm() >= opt.walker_goal_min_distance_m;
-      }
-      if (!goal_ok) continue;
-      SimHuman h;
-      h.id = next_id++;
-      h.position = p;
-      h.walking = true;
-      h.desired_speed = rng.uniform(opt.walker_speed_min_mps, opt.walker_speed_max_mps);
-      h.goal = g;
-      h.yaw = std::atan2(g.y() - p.y(), g.x() - p.x());
-      world.humans.push_back(h);
-      lay.discs.push_back({p, hr});
-      placed = true;
-    }
-    if (!placed) return false;
-  }
-
-  // Robot start and goal: clear of walls, people and object footprints, far enough apart, and
-  // connected on the robot's planner grid.
-  auto robotClear = [&](const Vec2& p) {
-    if (!lay.inRoom(p, opt.robot_wall_clearance_m)) return false;
-    for (const SimHuman& h : world.humans) {
-      if ((h.position - p).norm() < opt.robot_entity_clearance_m) return false;
-    }
-    for (const SimObject& o : world.objects) {
-      if (distanceToPolygonArea(p, o.footprint()) < opt.robot_entity_clearance_m) return false;
-    }
-    return true;
-  };
-  const double diagonal = (lay.hi - lay.lo).norm();
-  const double min_sg = std::min(opt.start_goal_min_m, 0.6 * diagonal);
-  const adapters::GridGeometry geometry = plannerGeometry(world.room, 0.1);
-  const adapters::GridF traversal =
-      staticTraversal(world.room, world.objects, geometry, opt.robot_planner_inflation_m);
-  for (int t = 0; t < tries; ++t) {
-    const Vec2 s = lay.randomPoint(rng);
-    const Vec2 g = lay.randomPoint(rng);
-    if ((s - g).norm() < min_sg || !robotClear(s) || !robotClear(g)) continue;
-    if (!planPath(traversal, geometry, s, g, AStarOptions{0.0, 0.1}, 0.0)) continue;
-    world.robot_start = s;
-    world.robot_goal = g;
-    world.robot_start_yaw = rng.uniform(-std::numbers::pi, std::numbers::pi);
-    return true;
-  }
-  return false;
+  Placement place(rng, opt, world);
+  if (!place.standingHumans(spec.standing)) return false;
+  place.extraObjects();
+  return place.walkingHumans(spec.walking) && place.robot();
 }
 
 }  // namespace
 
 World generateWorld(std::uint64_t seed, const ScenarioSpec& scenario, const WorldOptions& options) {
   options.validate();
-  if (scenario.standing < 0 || scenario.walking < 0) {
-    throw ConfigError("generateWorld: scenario counts must be >= 0");
-  }
+  check::that(scenario.standing >= 0, "generateWorld", "scenario.standing", scenario.standing,
+              "must be >= 0");
+  check::that(scenario.walking >= 0, "generateWorld", "scenario.walking", scenario.walking,
+              "must be >= 0");
   Rng rng(streamSeed(seed, 0));
   World world;
   world.seed = seed;
@@ -350,32 +384,34 @@ World generateWorld(std::uint64_t seed, const ScenarioSpec& scenario, const Worl
   throw std::runtime_error("generateWorld: no layout fits for seed " + std::to_string(seed));
 }
 
-Scene sceneInRobotFrame(const std::vector<Vec2>& room, const std::vector<SimHuman>& humans,
+Scene sceneInRobotFrame(const std::vector<Point2>& room, const std::vector<SimHuman>& humans,
                         const std::vector<SimObject>& objects,
-                        const std::vector<InteractionPair>& interactions, const Vec2& robot,
+                        const std::vector<InteractionPair>& interactions, const Point2& robot,
                         double robot_yaw) {
   const double c = std::cos(robot_yaw);
   const double s = std::sin(robot_yaw);
   // p_robot = R(-yaw) (p_world - t)
-  auto toRobot = [&](const Vec2& p) {
-    const Vec2 d = p - robot;
-    return Vec2(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+  auto toRobot = [&](const Point2& p) {
+    const Point2 d = p - robot;
+    return Point2(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
   };
-  auto rotate = [&](const Vec2& v) { return Vec2(c * v.x() + s * v.y(), -s * v.x() + c * v.y()); };
+  auto rotate = [&](const Point2& v) {
+    return Point2(c * v.x() + s * v.y(), -s * v.x() + c * v.y());
+  };
   Scene scene;
   scene.humans.reserve(humans.size());
   for (const SimHuman& h : humans) {
-    const Vec2 p = toRobot(h.position);
-    const Vec2 v = rotate(h.velocity);
+    const Point2 p = toRobot(h.position);
+    const Point2 v = rotate(h.velocity);
     scene.humans.push_back({h.id, p.x(), p.y(), wrapAngle(h.yaw - robot_yaw), v.x(), v.y()});
   }
   scene.objects.reserve(objects.size());
   for (const SimObject& o : objects) {
-    const Vec2 p = toRobot(o.position);
+    const Point2 p = toRobot(o.position);
     scene.objects.push_back({o.id, p.x(), p.y(), wrapAngle(o.yaw - robot_yaw)});
   }
   scene.room.reserve(room.size());
-  for (const Vec2& p : room) scene.room.push_back(toRobot(p));
+  for (const Point2& p : room) scene.room.push_back(toRobot(p));
   for (const InteractionPair& i : interactions) scene.interactions.push_back({i.a, i.b});
   return scene;
 }
@@ -383,7 +419,7 @@ Scene sceneInRobotFrame(const std::vector<Vec2>& room, const std::vector<SimHuma
 std::vector<Segment> interactionSegments(const std::vector<SimHuman>& humans,
                                          const std::vector<SimObject>& objects,
                                          const std::vector<InteractionPair>& interactions) {
-  auto find = [&](EntityId id, Vec2& out) {
+  auto find = [&](EntityId id, Point2& out) {
     for (const SimHuman& h : humans) {
       if (h.id == id) {
         out = h.position;

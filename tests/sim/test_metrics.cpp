@@ -7,14 +7,14 @@
 #include "sngnn2d/sim/metrics.hpp"
 
 namespace sim = sngnn2d::sim;
-using sim::Vec2;
+using sngnn2d::Point2;
 
 namespace {
 
 // The robot along the x axis at x = 0, 1, ..., 10 (t = 2 x), facing +x.
 std::vector<sim::TrajectorySample> straightRun() {
   std::vector<sim::TrajectorySample> s;
-  for (int k = 0; k <= 10; ++k) s.push_back({2.0 * k, Vec2(k, 0), 0.0, {}, {}});
+  for (int k = 0; k <= 10; ++k) s.push_back({2.0 * k, Point2(k, 0), 0.0, {}, {}});
   return s;
 }
 
@@ -45,7 +45,7 @@ TEST(Metrics, TravelledDistanceOfAnLPath) {
 TEST(Metrics, CumulativeHeadingChangesWrapAroundPi) {
   std::vector<sim::TrajectorySample> s;
   const double yaws[] = {0.0, 0.5, -0.5, 3.0, -3.0};
-  for (int k = 0; k < 5; ++k) s.push_back({double(k), Vec2(0, 0), yaws[k], {}, {}});
+  for (int k = 0; k < 5; ++k) s.push_back({double(k), Point2(0, 0), yaws[k], {}, {}});
   // |0.5| + |-1.0| + |wrap(3.5)| + |wrap(-6.0)|: the last two are the short ways round,
   // 2 pi - 3.5 and 2 pi - 6.
   EXPECT_NEAR(sim::computeMetrics(s).chc, 1.5 + (2 * M_PI - 3.5) + (2 * M_PI - 6.0), 1e-12);
@@ -53,7 +53,7 @@ TEST(Metrics, CumulativeHeadingChangesWrapAroundPi) {
 
 TEST(Metrics, DistanceAndIntrusionsFromTheCentre) {
   auto s = straightRun();
-  for (auto& k : s) k.humans = {Vec2(5, 0.4), Vec2(20, 20)};
+  for (auto& k : s) k.humans = {Point2(5, 0.4), Point2(20, 20)};
   // Distances to the near human: x = 5 -> 0.4 (intimate), x = 4, 6 -> 1.077 (personal),
   // x = 3, 7 -> 2.04; the other human is always far.
   const sim::EpisodeMetrics m = sim::computeMetrics(s);
@@ -65,7 +65,7 @@ TEST(Metrics, DistanceAndIntrusionsFromTheCentre) {
 
 TEST(Metrics, DistancesFromTheRobotsBody) {
   auto s = straightRun();
-  for (auto& k : s) k.humans = {Vec2(5, 1.0)};
+  for (auto& k : s) k.humans = {Point2(5, 1.0)};
   sim::MetricsOptions o;
   o.body_offset_m = 0.3;
   // Centre distances 1.0 (x = 5), 1.414 (x = 4, 6), 2.236 (x = 3, 7): minus 0.3 ->
@@ -80,7 +80,8 @@ TEST(Metrics, InteractionIntrusions) {
   auto s = straightRun();
   // An interaction segment crossing the path at x = 4 (from (4, -1) to (4, 1)), and one that the
   // robot passes 0.6 m from at x = 8 (from (8, 0.6) to (8, 3)).
-  for (auto& k : s) k.interactions = {{Vec2(4, -1), Vec2(4, 1)}, {Vec2(8, 0.6), Vec2(8, 3)}};
+  for (auto& k : s)
+    k.interactions = {{Point2(4, -1), Point2(4, 1)}, {Point2(8, 0.6), Point2(8, 3)}};
   const sim::EpisodeMetrics m = sim::computeMetrics(s);
   EXPECT_NEAR(m.si_r, 100.0 * 1 / 11, 1e-9);  // only x = 4 is within 0.5 m
   sim::MetricsOptions o;
@@ -92,7 +93,7 @@ TEST(Metrics, MovingHumans) {
   // A human walking towards the robot's path and away again.
   auto s = straightRun();
   const double ys[] = {5, 4, 3, 2, 1, 0.3, 1, 2, 3, 4, 5};
-  for (int k = 0; k <= 10; ++k) s[k].humans = {Vec2(k, ys[k])};
+  for (int k = 0; k <= 10; ++k) s[k].humans = {Point2(k, ys[k])};
   const sim::EpisodeMetrics m = sim::computeMetrics(s);
   EXPECT_NEAR(m.d_min, 0.3, 1e-12);
   EXPECT_NEAR(m.si_i, 100.0 / 11, 1e-9);

@@ -10,7 +10,7 @@
 #include "sngnn2d/sim/navigation.hpp"
 
 namespace sim = sngnn2d::sim;
-using sim::Vec2;
+using sngnn2d::Point2;
 
 namespace {
 
@@ -43,7 +43,7 @@ void expectNearStraight(const sim::EpisodeResult& r, const sim::World& w) {
   // 5.7 m at 0.5 m/s is 11.4 s; acceleration and the final slow-down add a little.
   EXPECT_LT(r.metrics.tau, 16.0);
   double worst_offset = 0.0;
-  for (const Vec2& p : r.robot_path) worst_offset = std::max(worst_offset, std::abs(p.y() - 2.5));
+  for (const Point2& p : r.robot_path) worst_offset = std::max(worst_offset, std::abs(p.y() - 2.5));
   EXPECT_LT(worst_offset, 0.3);
   EXPECT_TRUE(std::isinf(r.metrics.d_min));
 }
@@ -124,7 +124,7 @@ TEST(Navigation, RejectsBadOptions) {
   o.sim.dt_s = 0.1;
   EXPECT_THROW(sim::runEpisode(emptyRoom(), *sim::makePlainMethod(), o), sngnn2d::ConfigError);
   sngnn2d::ArchitectureOptions one_d;
-  one_d.kind = ModelKind::Score1D;
+  one_d.kind = sngnn2d::ModelKind::Score1D;
   auto engine = std::make_shared<const sngnn2d::Engine>(sngnn2d::initRandomModel(one_d, 1));
   EXPECT_THROW(sim::makeSngnn2dMethod(engine), sngnn2d::ConfigError);
 }

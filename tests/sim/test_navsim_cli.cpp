@@ -73,15 +73,39 @@ TEST(NavsimCli, SameSeedsAcrossMethods) {
   fs::remove_all(b);
 }
 
-TEST(NavsimCli, ClearMessagesForWhatIsNotThere) {
-  const fs::path out = freshDir("dds");
+TEST(NavsimCli, ExitCodesForWhatIsNotThere) {
+  // sngnn2d/base/exit_codes.hpp: 2 unusable options, 3 the model file unusable.
+  const fs::path dir = freshDir("codes");
+  const fs::path out = dir / "out";
   EXPECT_EQ(run("navsim --method gmm --scenario A --episodes 1 --via-dds --out " + out.string()),
             2);
   EXPECT_EQ(
       run("navsim --method sngnn2d --scenario A --episodes 1 --model /nonexistent.model --out " +
           out.string()),
-      2);
-  EXPECT_NE(run("navsim --method nope --scenario A --out " + out.string()), 0);
+      3);
+  EXPECT_EQ(run("navsim --method nope --scenario A --out " + out.string()), 2);
+  EXPECT_EQ(run("navsim-report --episodes 1 --methods plain,nope --out " + out.string()), 2);
+  EXPECT_EQ(run("navsim-report --episodes 1 --scenarios A,D --out " + out.string()), 2);
+  EXPECT_FALSE(fs::exists(out));  // refused before anything was written
+  // An output folder that cannot be made: a failure while running.
+  fs::create_directories(dir);
+  std::ofstream(dir / "a_file") << "x";
+  EXPECT_EQ(run("navsim --method plain --scenario A --episodes 1 --plots 0 --out " +
+                (dir / "a_file" / "out").string()),
+            4);
+  fs::remove_all(dir);
+}
+
+TEST(NavsimCli, HelpListsTheExitCodes) {
+  const fs::path out = freshDir("help");
+  fs::create_directories(out);
+  const std::string cmd =
+      std::string("\"") + SNGNN2D_TOOL + "\" navsim --help > " + (out / "help.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(out / "help.txt");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Exit status: 0 done; 1 an episode failed"), std::string::npos) << text;
+  EXPECT_NE(text.find("4 a failure while running"), std::string::npos) << text;
   fs::remove_all(out);
 }
 

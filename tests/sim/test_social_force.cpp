@@ -8,11 +8,11 @@
 #include "sngnn2d/sim/social_force.hpp"
 
 namespace sim = sngnn2d::sim;
-using sim::Vec2;
+using sngnn2d::Point2;
 
 namespace {
 
-const std::vector<Vec2> kRoom = {{0, 0}, {6, 0}, {6, 4}, {0, 4}};
+const std::vector<Point2> kRoom = {{0, 0}, {6, 0}, {6, 4}, {0, 4}};
 
 // Steps one walker alone in kRoom for `seconds`; calls check(walker) after every step.
 template <typename Check>
@@ -20,7 +20,7 @@ void walkAlone(sim::Walker& w, double seconds, Check check) {
   const sim::SocialForceParams p;
   const auto walls = sim::polygonEdges(kRoom);
   for (int k = 0; k < static_cast<int>(seconds / 0.05); ++k) {
-    const Vec2 f = sim::socialForce(w, {}, walls, p);
+    const Point2 f = sim::socialForce(w, {}, walls, p);
     sim::integrateWalker(w, f, walls, kRoom, p, 0.05);
     check(w);
   }
@@ -45,7 +45,7 @@ TEST(SocialForce, ParametersAreHelbingMolnars) {
 
 TEST(SocialForce, GoalAttractionRelaxesToTheDesiredVelocity) {
   sim::Walker w{{1, 2}, {0, 0}, {5, 2}, 1.0};
-  const Vec2 f = sim::socialForce(w, {}, {}, sim::SocialForceParams{});
+  const Point2 f = sim::socialForce(w, {}, {}, sim::SocialForceParams{});
   EXPECT_NEAR(f.x(), 1.0 / 0.5, 1e-12);
   EXPECT_NEAR(f.y(), 0.0, 1e-12);
 }
@@ -53,8 +53,8 @@ TEST(SocialForce, GoalAttractionRelaxesToTheDesiredVelocity) {
 TEST(SocialForce, RepulsionPointsAwayAndDecaysWithDistance) {
   const sim::SocialForceParams p;
   sim::Walker w{{0, 0}, {0, 0}, {0, 0}, 1.0};  // at its target: no attraction
-  const Vec2 near = sim::socialForce(w, {{{0.6, 0}, {0, 0}}}, {}, p);
-  const Vec2 far = sim::socialForce(w, {{{1.2, 0}, {0, 0}}}, {}, p);
+  const Point2 near = sim::socialForce(w, {{{0.6, 0}, {0, 0}}}, {}, p);
+  const Point2 far = sim::socialForce(w, {{{1.2, 0}, {0, 0}}}, {}, p);
   EXPECT_LT(near.x(), 0.0);
   EXPECT_NEAR(near.y(), 0.0, 1e-12);
   // A standing person: circular potential, |f| = V0 / sigma exp(-d / sigma).
@@ -93,8 +93,8 @@ TEST(SocialForce, TwoWalkersHeadOnPassEachOther) {
   double min_d = 1e9;
   bool passed = false;
   for (int k = 0; k < 400; ++k) {  // 20 s, open space
-    const Vec2 fa = sim::socialForce(a, {{b.position, b.velocity}}, {}, p);
-    const Vec2 fb = sim::socialForce(b, {{a.position, a.velocity}}, {}, p);
+    const Point2 fa = sim::socialForce(a, {{b.position, b.velocity}}, {}, p);
+    const Point2 fb = sim::socialForce(b, {{a.position, a.velocity}}, {}, p);
     sim::integrateWalker(a, fa, {}, {}, p, 0.05);
     sim::integrateWalker(b, fb, {}, {}, p, 0.05);
     min_d = std::min(min_d, (a.position - b.position).norm());
@@ -119,18 +119,18 @@ TEST(SocialForce, SimulatedWalkersStayInsideAnLShapedRoom) {
     h.id = k + 1;
     h.walking = true;
     h.desired_speed = 1.2;
-    h.position = k == 0 ? Vec2(7, 1.5) : (k == 1 ? Vec2(1.5, 7) : Vec2(1.5, 3.5));
-    h.goal = k == 0 ? Vec2(1.5, 7) : (k == 1 ? Vec2(7, 1.5) : Vec2(7, 2));
+    h.position = k == 0 ? Point2(7, 1.5) : (k == 1 ? Point2(1.5, 7) : Point2(1.5, 3.5));
+    h.goal = k == 0 ? Point2(1.5, 7) : (k == 1 ? Point2(7, 1.5) : Point2(7, 2));
     world.humans.push_back(h);
   }
   sim::Simulator s(world);
   int goals_reached = 0;
-  std::vector<Vec2> last_goal;
+  std::vector<Point2> last_goal;
   for (const auto& h : s.humans()) last_goal.push_back(h.goal);
   for (int k = 0; k < 1200; ++k) {  // 60 s, the robot standing still
     s.step({});
     for (std::size_t h = 0; h < s.humans().size(); ++h) {
-      const Vec2 p = s.humans()[h].position;
+      const Point2 p = s.humans()[h].position;
       ASSERT_TRUE(sim::pointInPolygon(p, world.room)) << "t " << s.time() << " human " << h;
       ASSERT_GE(sim::distanceToSegments(p, world.walls()), 0.25 - 1e-9);
       if (s.humans()[h].goal != last_goal[h]) {

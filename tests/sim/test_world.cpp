@@ -10,7 +10,7 @@
 #include "sngnn2d/validate.hpp"
 
 namespace sim = sngnn2d::sim;
-using sim::Vec2;
+using sngnn2d::Point2;
 
 TEST(World, ScenarioTypes) {
   EXPECT_EQ(sim::scenarioSpec("A").standing, 2);
@@ -45,11 +45,11 @@ TEST(World, GeneratedWorldsFollowTheRules) {
     for (std::uint64_t seed = 1; seed <= 15; ++seed) {
       const sim::World w = sim::generateWorld(seed, spec);
       SCOPED_TRACE(std::string(name) + " seed " + std::to_string(seed));
-      EXPECT_GT(sim::polygonArea(w.room), 0.0);  // counter-clockwise
+      EXPECT_GT(sngnn2d::signedArea(w.room), 0.0);  // counter-clockwise
       ASSERT_TRUE(w.room.size() == 4 || w.room.size() == 6);
       (w.room.size() == 6 ? l_rooms : rect_rooms)++;
-      Vec2 lo = w.room[0], hi = w.room[0];
-      for (const Vec2& p : w.room) {
+      Point2 lo = w.room[0], hi = w.room[0];
+      for (const Point2& p : w.room) {
         lo = lo.cwiseMin(p);
         hi = hi.cwiseMax(p);
       }
@@ -70,14 +70,14 @@ TEST(World, GeneratedWorldsFollowTheRules) {
       EXPECT_EQ(standing, spec.standing);
       EXPECT_EQ(walking, spec.walking);
       for (const sim::SimObject& o : w.objects) {
-        for (const Vec2& c : o.footprint()) EXPECT_TRUE(sim::pointInPolygon(c, w.room));
+        for (const Point2& c : o.footprint()) EXPECT_TRUE(sim::pointInPolygon(c, w.room));
       }
       // Interactions: human-human pairs face each other, humans face their object.
       for (const sim::InteractionPair& i : w.interactions) {
         const sim::SimHuman* a = nullptr;
         for (const auto& h : w.humans) a = h.id == i.a ? &h : a;
         ASSERT_NE(a, nullptr);
-        Vec2 other = Vec2::Zero();
+        Point2 other = Point2::Zero();
         bool found = false;
         for (const auto& h : w.humans) {
           if (h.id == i.b) {
@@ -94,7 +94,7 @@ TEST(World, GeneratedWorldsFollowTheRules) {
           }
         }
         ASSERT_TRUE(found);
-        const Vec2 d = (other - a->position).normalized();
+        const Point2 d = (other - a->position).normalized();
         EXPECT_NEAR(d.dot(sim::headingVector(a->yaw)), 1.0, 1e-9);
       }
       // The robot: inside, clear of walls and people, start and goal apart.
@@ -126,7 +126,7 @@ TEST(World, SceneInTheRobotFrame) {
   o.id = 2;
   o.position = {1, 1};
   o.yaw = M_PI;
-  const std::vector<Vec2> room = {{0, 0}, {4, 0}, {4, 4}, {0, 4}};
+  const std::vector<Point2> room = {{0, 0}, {4, 0}, {4, 4}, {0, 4}};
   const sngnn2d::Scene s = sim::sceneInRobotFrame(room, {h}, {o}, {{1, 2}}, {2, 1}, M_PI / 2);
   ASSERT_EQ(s.humans.size(), 1u);
   EXPECT_NEAR(s.humans[0].x, 2.0, 1e-12);

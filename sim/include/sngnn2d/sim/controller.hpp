@@ -33,7 +33,7 @@ struct RobotLimits {
 };
 
 struct RobotState {
-  Vec2 position = Vec2::Zero();
+  Point2 position = Point2::Zero();
   double yaw = 0.0;
   double v = 0.0;  ///< forward speed [m/s]
   double w = 0.0;  ///< angular speed [rad/s]
@@ -55,7 +55,7 @@ struct TrackerOptions {
 
 /// The command that follows `path` (world points, first near the robot) towards its last point.
 /// An empty path gives a stop command.
-VelocityCommand trackPath(const RobotState& robot, const std::vector<Vec2>& path,
+VelocityCommand trackPath(const RobotState& robot, const std::vector<Point2>& path,
                           const RobotLimits& limits, const TrackerOptions& options);
 
 /// The state after dt under `command` with the limits above (no collision handling).

@@ -25,9 +25,9 @@ namespace sngnn2d::sim {
 
 struct TrajectorySample {
   double t = 0.0;  ///< [s]
-  Vec2 robot = Vec2::Zero();
+  Point2 robot = Point2::Zero();
   double yaw = 0.0;
-  std::vector<Vec2> humans;
+  std::vector<Point2> humans;
   std::vector<Segment> interactions;
 };
 

@@ -15,9 +15,11 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sngnn2d/adapters/grid.hpp"
@@ -47,8 +49,25 @@ std::unique_ptr<SocialCostSource> makePlainMethod();
 /// The Gaussian proxemics baseline (gmm.hpp).
 std::unique_ptr<SocialCostSource> makeGmmMethod(const GmmParams& params = {});
 /// SNGNN-2D: cost = 1 - engine.infer(scene). The engine must hold a 2d model.
-/// @throws ConfigError when the engine's model is not a 2d model.
+/// @throws ConfigError when the engine is null or its model is not a 2d model.
 std::unique_ptr<SocialCostSource> makeSngnn2dMethod(std::shared_ptr<const Engine> engine);
+
+/// The names makeMethod accepts, in the order the report runs them: "plain", "gmm", "sngnn2d".
+const std::vector<std::string>& methodNames();
+
+/// The method called `name`: "plain", "gmm" (default GmmParams) or "sngnn2d" (needs `engine`;
+/// plain and gmm ignore it).
+/// @throws ConfigError for another name, or for "sngnn2d" with a null engine or a model that is
+///         not a 2d model; the message names the function and the value.
+std::unique_ptr<SocialCostSource> makeMethod(std::string_view name,
+                                             std::shared_ptr<const Engine> engine = nullptr);
+
+/// The engine of the sngnn2d method from a model file (`options.log` receives the engine's
+/// warnings).
+/// @throws ModelFileError when the file cannot be loaded or its model is not a 2d model (the
+///         message names the path and the kind found); ConfigError when the engine refuses it.
+std::shared_ptr<const Engine> loadNavigationEngine(const std::filesystem::path& model,
+                                                   EngineOptions options = {});
 
 /// Options of the control loop. Defaults are documented in docs/navigation.md.
 struct NavOptions {
@@ -79,13 +98,13 @@ struct EpisodeResult {
   bool timeout = false;  ///< !reached
   bool success = false;  ///< reached and no collision
   CollisionCounts collisions;
-  int plans = 0;                 ///< planning cycles
-  int plan_failures = 0;         ///< cycles where A* found no path (the previous path is kept)
-  double social_ms_mean = 0.0;   ///< mean time of step 2 above per cycle [ms]
-  double plan_ms_mean = 0.0;     ///< mean time of steps 3 to 5 per cycle [ms]
-  double straight_line_m = 0.0;  ///< start-goal distance [m]
-  std::vector<Vec2> robot_path;  ///< every simulation step (keep_trajectory)
-  std::vector<std::vector<Vec2>> human_paths;  ///< per human, every step (keep_trajectory)
+  int plans = 0;                   ///< planning cycles
+  int plan_failures = 0;           ///< cycles where A* found no path (the previous path is kept)
+  double social_ms_mean = 0.0;     ///< mean time of step 2 above per cycle [ms]
+  double plan_ms_mean = 0.0;       ///< mean time of steps 3 to 5 per cycle [ms]
+  double straight_line_m = 0.0;    ///< start-goal distance [m]
+  std::vector<Point2> robot_path;  ///< every simulation step (keep_trajectory)
+  std::vector<std::vector<Point2>> human_paths;  ///< per human, every step (keep_trajectory)
 };
 
 /// Runs one episode of `world` with `method`.
@@ -105,8 +124,11 @@ struct BatchSpec {
 /// Called after each finished episode (from the worker threads, serialised).
 using ProgressCallback = std::function<void(const EpisodeResult&)>;
 
-/// Runs a batch; result k is episode seed + k.
-/// @throws ConfigError for invalid options or scenario; the first exception of any episode.
+/// Runs a batch; result k is episode seed + k. Episodes run on min(jobs, episodes) threads
+/// (base/parallel.hpp); `progress` is called once per episode, never two at once.
+/// @throws ConfigError for invalid options or scenario; when episodes throw, every started
+///         episode finishes, no new one starts, and the exception of the lowest-numbered failed
+///         episode is rethrown (the same whatever the thread count).
 std::vector<EpisodeResult> runBatch(const BatchSpec& spec, const SocialCostSource& method,
                                     const NavOptions& options = {},
                                     const ProgressCallback& progress = {});

@@ -22,7 +22,7 @@ namespace sngnn2d::sim {
 
 /// An axis-aligned grid over the room's bounding box plus `margin_m` on every side.
 /// @param resolution_m  [m/cell], > 0.
-adapters::GridGeometry plannerGeometry(const std::vector<Vec2>& room, double resolution_m,
+adapters::GridGeometry plannerGeometry(const std::vector<Point2>& room, double resolution_m,
                                        double margin_m = 0.5);
 
 /// Sets traversal to +infinity on every cell whose centre is within `inflation_m` of an object's
@@ -32,7 +32,7 @@ void addObstacles(adapters::GridF& traversal, const adapters::GridGeometry& geom
 
 /// Walls (lethal, outside lethal, inflated by `inflation_m`) and objects, no social cost: what the
 /// walking humans plan on and what the generator checks reachability on.
-adapters::GridF staticTraversal(const std::vector<Vec2>& room,
+adapters::GridF staticTraversal(const std::vector<Point2>& room,
                                 const std::vector<SimObject>& objects,
                                 const adapters::GridGeometry& geometry, double inflation_m);
 
@@ -40,9 +40,10 @@ adapters::GridF staticTraversal(const std::vector<Vec2>& room,
 /// cell that is not passable is replaced by the nearest passable cell within
 /// `snap_radius_m`. Returns the path as world points: `from`, the cell centres after the first,
 /// then `to` replacing the last centre; std::nullopt when there is no path.
-std::optional<std::vector<Vec2>> planPath(const adapters::GridF& traversal,
-                                          const adapters::GridGeometry& geometry, const Vec2& from,
-                                          const Vec2& to, const AStarOptions& options,
-                                          double snap_radius_m = 0.6);
+std::optional<std::vector<Point2>> planPath(const adapters::GridF& traversal,
+                                            const adapters::GridGeometry& geometry,
+                                            const Point2& from, const Point2& to,
+                                            const AStarOptions& options,
+                                            double snap_radius_m = 0.6);
 
 }  // namespace sngnn2d::sim

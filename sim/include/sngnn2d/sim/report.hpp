@@ -1,8 +1,16 @@
-// Writers of the evaluation's outputs: episodes.json, the Markdown tables in the paper's form
-// (mean (std) per metric per scenario type), paired comparisons, and trajectory plots.
+// The evaluation's outputs and the two runs that write them (docs/navigation.md):
+//   runSummary  one method on one scenario type: episodes.json, summary.md, plots/seed<S+k>.png
+//               (what `sngnn2d navsim` does)
+//   runReport   the full protocol, every method on every scenario type with the same seeds:
+//               episodes.json, report.md with paired comparisons, plots/S<X>_seed<S+k>.png
+//               (what `sngnn2d navsim-report` does)
+// and their parts: episodes.json, the Markdown tables in the paper's form (mean (std) per metric
+// per scenario type), paired comparisons, the settings paragraph and trajectory plots.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -47,22 +55,95 @@ std::string markdownTable(const std::vector<BatchSummary>& rows);
 std::string pairedComparison(const std::vector<EpisodeResult>& a,
                              const std::vector<EpisodeResult>& b);
 
+/// The "Settings: ..." paragraph of summary.md and report.md (one line, ending in a newline):
+/// the robot's limits, the simulation step, the replanning rate, the timeout, the goal tolerance,
+/// the planner grid and its inflation, the social weight and the room sizes, with their units.
+std::string settingsText(const NavOptions& options, const WorldOptions& world = {});
+
 /// The episodes as a JSON array, one object per episode with the keys seed, tau, d_t, chc, d_min
 /// (null when no human), si_i, si_p, si_r, success, collisions, then scenario, method, reached,
 /// timeout, human_collisions, walking_human_collisions, obstacle_collisions, plans, plan_failures,
-/// straight_line_m, social_ms, plan_ms. Overwrites the file.
-/// @throws std::runtime_error when the file cannot be written.
+/// straight_line_m, social_ms, plan_ms. Replaces the file atomically.
+/// @throws FileError (base/file_io.hpp) when the file cannot be written.
 void writeEpisodesJson(const std::vector<EpisodeResult>& results,
                        const std::filesystem::path& path);
 
-/// Writes `text` to `path` (overwriting). @throws std::runtime_error on failure.
+/// Writes `text` to `path`, replacing it atomically. @throws FileError on failure.
 void writeTextFile(const std::filesystem::path& path, const std::string& text);
 
 /// A PNG of the episode's world (room, objects, standing humans with their heading, interactions,
 /// the walking humans' tracks of the first run) and the robot's path of every run, one colour per
 /// method, with a legend. `runs` must be episodes of `world` (same seed); may be empty.
-/// @throws std::runtime_error when the PNG cannot be written.
+/// @throws ConfigError when the world has no room; FileError when the PNG cannot be written.
 void writeTrajectoryPng(const World& world, const std::vector<const EpisodeResult*>& runs,
                         const std::filesystem::path& path, double pixels_per_m = 60.0);
+
+/// Episode `seed` of `scenario` again, with its trajectory kept, and its world in `world_out`:
+/// the same episode runBatch ran with the same options (it is deterministic), for the plots.
+/// @throws ConfigError for invalid options or scenario; whatever the method throws.
+EpisodeResult rerunWithTrajectory(const std::string& scenario, std::uint64_t seed,
+                                  const SocialCostSource& method, const NavOptions& options,
+                                  World& world_out, const WorldOptions& world = {});
+
+/// Progress of runSummary and runReport; either callback may be empty. Both are called from the
+/// thread that called the run or from its workers, never two at once.
+struct RunProgress {
+  /// Before each batch: the method's name, the scenario type, the number of episodes.
+  std::function<void(const std::string& method, const std::string& scenario, int episodes)> batch;
+  /// After each episode: its result, the episodes of this batch done so far, the batch's size.
+  std::function<void(const EpisodeResult& result, int done, int total)> episode;
+};
+
+/// What a run wrote, also returned: every episode (in the order of episodes.json) and the Markdown
+/// of summary.md or report.md.
+struct RunOutput {
+  std::vector<EpisodeResult> episodes;
+  std::string markdown;
+};
+
+/// One method on one scenario type (`sngnn2d navsim`).
+struct SummarySpec {
+  std::string scenario = "A";  ///< "A", "B" or "C"
+  int episodes = 50;           ///< episode k uses seed + k; >= 1
+  std::uint64_t seed = 1;
+  int jobs = 1;   ///< episodes run in parallel; results do not depend on it; >= 1
+  int plots = 3;  ///< trajectory plots of the first episodes (at most `episodes`); >= 0
+  WorldOptions world;
+  std::string command;             ///< quoted in summary.md as "Command: `...`"; may be empty
+  std::vector<std::string> notes;  ///< Markdown paragraphs put before the table, in order
+};
+
+/// Runs the batch and writes `out`/episodes.json, `out`/summary.md (title, command, notes, the
+/// table, settingsText, the seeds and the wall time) and `out`/plots/seed<S+k>.png for the first
+/// `plots` episodes; creates `out` (and `out`/plots when there are plots).
+/// @throws ConfigError for an unusable spec or options (nothing run, nothing written);
+///         FileError when an output cannot be written; whatever an episode throws.
+RunOutput runSummary(const SummarySpec& spec, const SocialCostSource& method,
+                     const NavOptions& options, const std::filesystem::path& out,
+                     const RunProgress& progress = {});
+
+/// The full protocol (`sngnn2d navsim-report`).
+struct ReportSpec {
+  std::vector<std::string> scenarios = {"A", "B", "C"};
+  int episodes = 50;  ///< per scenario type and method; episode k uses seed + k; >= 1
+  std::uint64_t seed = 1;
+  int jobs = 1;   ///< >= 1
+  int plots = 2;  ///< plots of the first episodes of each scenario type, every method's path
+  WorldOptions world;
+  std::string command;             ///< quoted in report.md; may be empty
+  std::vector<std::string> notes;  ///< Markdown paragraphs after the command, in order
+};
+
+/// Runs every method (in the given order) on every scenario type with the same seeds and writes
+/// `out`/episodes.json (every episode, method by method, scenario by scenario), `out`/report.md
+/// (command, notes, settingsText, seeds and wall time, a table per method, the paired comparisons
+/// sngnn2d - gmm, sngnn2d - plain, gmm - plain of the methods present, the plots) and
+/// `out`/plots/S<X>_seed<S+k>.png. `methods` may be empty (the report then has no tables).
+/// @throws ConfigError for an unusable spec, an unknown scenario, a null method or unusable
+///         options (nothing run, nothing written); FileError when an output cannot be written;
+///         whatever an episode throws.
+RunOutput runReport(const ReportSpec& spec, const std::vector<const SocialCostSource*>& methods,
+                    const NavOptions& options, const std::filesystem::path& out,
+                    const RunProgress& progress = {});
 
 }  // namespace sngnn2d::sim

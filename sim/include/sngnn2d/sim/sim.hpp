@@ -9,7 +9,6 @@
 #include "sngnn2d/sim/navigation.hpp"    // methods, episode loop, batches
 #include "sngnn2d/sim/planner.hpp"       // planner grids with the adapters
 #include "sngnn2d/sim/report.hpp"        // JSON, tables, plots
-#include "sngnn2d/sim/rng.hpp"           // deterministic random numbers
 #include "sngnn2d/sim/simulator.hpp"     // the episode simulator
 #include "sngnn2d/sim/social_force.hpp"  // Helbing and Molnar 1995
 #include "sngnn2d/sim/world.hpp"         // worlds and the scenario generator

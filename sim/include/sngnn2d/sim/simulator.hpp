@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "sngnn2d/adapters/grid.hpp"
+#include "sngnn2d/base/rng.hpp"
 #include "sngnn2d/scene.hpp"
 #include "sngnn2d/sim/controller.hpp"
-#include "sngnn2d/sim/rng.hpp"
 #include "sngnn2d/sim/social_force.hpp"
 #include "sngnn2d/sim/world.hpp"
 

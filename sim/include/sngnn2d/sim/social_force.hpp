@@ -49,16 +49,16 @@ struct SocialForceParams {
 
 /// A walker's state.
 struct Walker {
-  Vec2 position = Vec2::Zero();
-  Vec2 velocity = Vec2::Zero();
-  Vec2 target = Vec2::Zero();  ///< the point it heads for (current waypoint) [m]
-  double desired_speed = 1.0;  ///< v0 [m/s]
+  Point2 position = Point2::Zero();
+  Point2 velocity = Point2::Zero();
+  Point2 target = Point2::Zero();  ///< the point it heads for (current waypoint) [m]
+  double desired_speed = 1.0;      ///< v0 [m/s]
 };
 
 /// Another agent a walker reacts to: a person (walking or standing) or the robot.
 struct Agent {
-  Vec2 position = Vec2::Zero();
-  Vec2 velocity = Vec2::Zero();
+  Point2 position = Point2::Zero();
+  Point2 velocity = Point2::Zero();
   /// > 0 for the robot: besides the person potential V, the walker is repelled from the agent's
   /// body (a disc of this radius [m]) like from a wall, U0 exp(-d / R) with d the distance to the
   /// disc (ours: with V alone, whose ellipse assumes the one ahead walks away, a walker catching
@@ -68,13 +68,13 @@ struct Agent {
 
 /// The total acceleration on `walker` [m/s^2] from its target, `others` and `obstacles` (room
 /// walls and object edges).
-Vec2 socialForce(const Walker& walker, const std::vector<Agent>& others,
-                 const std::vector<Segment>& obstacles, const SocialForceParams& params);
+Point2 socialForce(const Walker& walker, const std::vector<Agent>& others,
+                   const std::vector<Segment>& obstacles, const SocialForceParams& params);
 
 /// Advances one walker by dt [s] under `force`: semi-implicit Euler, speed cap, then the hard
 /// constraint against `walls` (room walls only) and `room` (a step that would leave the room
 /// polygon is cancelled).
-void integrateWalker(Walker& walker, const Vec2& force, const std::vector<Segment>& walls,
-                     const std::vector<Vec2>& room, const SocialForceParams& params, double dt);
+void integrateWalker(Walker& walker, const Point2& force, const std::vector<Segment>& walls,
+                     const std::vector<Point2>& room, const SocialForceParams& params, double dt);
 
 }  // namespace sngnn2d::sim

@@ -16,7 +16,8 @@
 //   robot         start pose and goal inside the room, clear of walls, people and objects
 //
 // Determinism: generateWorld(seed, ...) depends only on (seed, scenario, options); its random
-// numbers come from sim::Rng (rng.hpp), whose output does not depend on the standard library.
+// numbers come from sngnn2d::Rng (base/rng.hpp), whose output does not depend on the standard
+// library.
 #pragma once
 
 #include <cstdint>
@@ -35,12 +36,12 @@ std::string toString(ObjectKind kind);
 struct SimObject {
   EntityId id = 0;
   ObjectKind kind = ObjectKind::Table;
-  Vec2 position = Vec2::Zero();
+  Point2 position = Point2::Zero();
   double yaw = 0.0;
   double length_m = 0.8;
   double width_m = 1.2;
   /// Footprint corners, counter-clockwise [m].
-  std::vector<Vec2> footprint() const;
+  std::vector<Point2> footprint() const;
   /// Radius of the circle around the centre that holds the footprint [m].
   double boundingRadius() const;
 };
@@ -48,12 +49,12 @@ struct SimObject {
 /// A human: standing (fixed pose) or walking (steered by the social force model).
 struct SimHuman {
   EntityId id = 0;
-  Vec2 position = Vec2::Zero();
-  Vec2 velocity = Vec2::Zero();  ///< [m/s]
-  double yaw = 0.0;              ///< heading [rad]
+  Point2 position = Point2::Zero();
+  Point2 velocity = Point2::Zero();  ///< [m/s]
+  double yaw = 0.0;                  ///< heading [rad]
   bool walking = false;
-  double desired_speed = 0.0;  ///< walking humans: v0 [m/s]
-  Vec2 goal = Vec2::Zero();    ///< walking humans: current goal [m]
+  double desired_speed = 0.0;    ///< walking humans: v0 [m/s]
+  Point2 goal = Point2::Zero();  ///< walking humans: current goal [m]
 };
 
 /// An interaction between two entities (human-human or human-object), by id.
@@ -67,13 +68,13 @@ struct World {
   std::uint64_t seed = 0;
   std::string scenario;  ///< "A", "B", "C" or "custom"
   bool l_shaped = false;
-  std::vector<Vec2> room;        ///< counter-clockwise polygon [m]
+  std::vector<Point2> room;      ///< counter-clockwise polygon [m]
   std::vector<SimHuman> humans;  ///< standing humans first, then walking humans
   std::vector<SimObject> objects;
   std::vector<InteractionPair> interactions;
-  Vec2 robot_start = Vec2::Zero();
+  Point2 robot_start = Point2::Zero();
   double robot_start_yaw = 0.0;
-  Vec2 robot_goal = Vec2::Zero();
+  Point2 robot_goal = Point2::Zero();
 
   std::vector<Segment> walls() const { return polygonEdges(room); }
 };
@@ -134,9 +135,9 @@ World generateWorld(std::uint64_t seed, const ScenarioSpec& scenario,
 /// The robot-frame Scene the methods see: every human (with its velocity), every object, the
 /// room and the interactions, expressed relative to the robot at (x, y) with heading yaw
 /// (docs/conventions.md: x forward, y left). Ids are the world's.
-Scene sceneInRobotFrame(const std::vector<Vec2>& room, const std::vector<SimHuman>& humans,
+Scene sceneInRobotFrame(const std::vector<Point2>& room, const std::vector<SimHuman>& humans,
                         const std::vector<SimObject>& objects,
-                        const std::vector<InteractionPair>& interactions, const Vec2& robot,
+                        const std::vector<InteractionPair>& interactions, const Point2& robot,
                         double robot_yaw);
 
 /// The segments of every interaction (from one entity's centre to the other's) [m].

@@ -1,0 +1,343 @@
+// The runs behind `sngnn2d navsim` and `navsim-report` (report.hpp: runSummary, runReport,
+// settingsText, rerunWithTrajectory), method selection (navigation.hpp: makeMethod,
+// loadNavigationEngine) and runBatch's threads, called as a library.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include "sngnn2d/base/file_io.hpp"
+#include "sngnn2d/engine.hpp"
+#include "sngnn2d/errors.hpp"
+#include "sngnn2d/model.hpp"
+#include "sngnn2d/sim/navigation.hpp"
+#include "sngnn2d/sim/report.hpp"
+
+namespace fs = std::filesystem;
+namespace sim = sngnn2d::sim;
+
+namespace {
+
+/// A fresh, empty folder for one test, removed by the destructor.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name)
+      : path_(fs::temp_directory_path() /
+              ("sngnn2d_sim_report_" + name + "_" +
+               std::to_string(::testing::UnitTest::GetInstance()->random_seed()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::shared_ptr<const sngnn2d::Engine> randomEngine() {  // untrained, made here
+  return std::make_shared<const sngnn2d::Engine>(
+      sngnn2d::initRandomModel(sngnn2d::ArchitectureOptions{}, 2024));
+}
+
+sim::NavOptions fastOptions() {
+  sim::NavOptions o;
+  o.keep_trajectory = false;
+  o.timeout_s = 30.0;
+  return o;
+}
+
+/// A method that fails on every scene.
+class FailingMethod final : public sim::SocialCostSource {
+ public:
+  std::string name() const override { return "failing"; }
+  bool socialCost(const sngnn2d::Scene&, sngnn2d::MapF&) const override {
+    throw std::runtime_error("FailingMethod: no map");
+  }
+};
+
+}  // namespace
+
+TEST(SimMethods, MakeMethodByName) {
+  EXPECT_EQ(sim::methodNames(), (std::vector<std::string>{"plain", "gmm", "sngnn2d"}));
+  const auto engine = randomEngine();
+  for (const std::string& name : sim::methodNames()) {
+    const auto method = sim::makeMethod(name, engine);
+    ASSERT_NE(method, nullptr);
+    EXPECT_EQ(method->name(), name);
+  }
+  sngnn2d::Scene scene;
+  scene.humans.push_back({1, 1.0, 0.0, 0.0, 0.0, 0.0});
+  sngnn2d::MapF cost(sngnn2d::kMapSize, sngnn2d::kMapSize);
+  EXPECT_FALSE(sim::makeMethod("plain")->socialCost(scene, cost));  // walls only
+  ASSERT_TRUE(sim::makeMethod("gmm")->socialCost(scene, cost));
+  EXPECT_GT(cost.maxCoeff(), 0.5F);  // a person 1 m ahead
+  ASSERT_TRUE(sim::makeMethod("sngnn2d", engine)->socialCost(scene, cost));
+  EXPECT_GE(cost.minCoeff(), 0.0F);
+  EXPECT_LE(cost.maxCoeff(), 1.0F);
+}
+
+TEST(SimMethods, MakeMethodErrorsNameTheProblem) {
+  try {
+    (void)sim::makeMethod("nope");
+    FAIL() << "no exception";
+  } catch (const sngnn2d::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("makeMethod: method = 'nope'"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW((void)sim::makeMethod("sngnn2d"), sngnn2d::ConfigError);  // no engine
+  EXPECT_THROW((void)sim::makeMethod("SNGNN2D", randomEngine()), sngnn2d::ConfigError);
+  sngnn2d::ArchitectureOptions one_d;
+  one_d.kind = sngnn2d::ModelKind::Score1D;
+  const auto engine_1d =
+      std::make_shared<const sngnn2d::Engine>(sngnn2d::initRandomModel(one_d, 1));
+  EXPECT_THROW((void)sim::makeMethod("sngnn2d", engine_1d), sngnn2d::ConfigError);
+  EXPECT_NO_THROW((void)sim::makeMethod("gmm", engine_1d));  // ignores the engine
+}
+
+TEST(SimMethods, LoadNavigationEngine) {
+  const TempDir dir("load");
+  const fs::path map2d = dir.path() / "map.model";
+  const fs::path score1d = dir.path() / "score.model";
+  sngnn2d::saveModel(sngnn2d::initRandomModel(sngnn2d::ArchitectureOptions{}, 3), map2d);
+  sngnn2d::ArchitectureOptions one_d;
+  one_d.kind = sngnn2d::ModelKind::Score1D;
+  sngnn2d::saveModel(sngnn2d::initRandomModel(one_d, 3), score1d);
+
+  const auto engine = sim::loadNavigationEngine(map2d);
+  ASSERT_NE(engine, nullptr);
+  EXPECT_EQ(engine->header().kind, sngnn2d::ModelKind::Map2D);
+  EXPECT_FALSE(engine->header().trained);
+  try {
+    (void)sim::loadNavigationEngine(score1d);
+    FAIL() << "no exception";
+  } catch (const sngnn2d::ModelFileError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(score1d.string()), std::string::npos) << what;
+    EXPECT_NE(what.find("1d"), std::string::npos) << what;
+  }
+  EXPECT_THROW((void)sim::loadNavigationEngine(dir.path() / "missing.model"),
+               sngnn2d::ModelFileError);
+}
+
+TEST(SimReport, SettingsTextStatesTheSettings) {
+  const std::string text = sim::settingsText(sim::NavOptions{});
+  for (const char* part :
+       {"Settings: robot radius 0.3 m, max speed 0.5 m/s, accel 0.5 m/s^2, max turn rate 1.2 rad/s",
+        "simulation step 0.05 s", "replanning at 10 Hz", "timeout 60 s", "goal tolerance 0.3 m",
+        "planner grid 0.1 m, walls and objects inflated by 0.4 m",
+        "step cost length * (1 + 4 * social cost)",
+        "rooms 3 to 10 m a side, L-shaped with probability 0.5", "(0.3 m radius)"}) {
+    EXPECT_NE(text.find(part), std::string::npos) << part << "\nin: " << text;
+  }
+  EXPECT_EQ(text.back(), '\n');
+  sim::NavOptions o;
+  o.social_weight = 2.5;
+  o.control_rate_hz = 5.0;
+  sim::WorldOptions w;
+  w.room_side_max_m = 7.0;
+  const std::string changed = sim::settingsText(o, w);
+  EXPECT_NE(changed.find("(1 + 2.5 * social cost)"), std::string::npos) << changed;
+  EXPECT_NE(changed.find("replanning at 5 Hz"), std::string::npos) << changed;
+  EXPECT_NE(changed.find("rooms 3 to 7 m a side"), std::string::npos) << changed;
+}
+
+TEST(SimReport, RerunGivesTheBatchEpisodeWithItsTrajectory) {
+  const auto gmm = sim::makeMethod("gmm");
+  sim::BatchSpec spec;
+  spec.scenario = "B";
+  spec.episodes = 2;
+  spec.seed = 11;
+  const auto batch = sim::runBatch(spec, *gmm, fastOptions());
+  sim::World world;
+  const sim::EpisodeResult again = sim::rerunWithTrajectory("B", 12, *gmm, fastOptions(), world);
+  EXPECT_EQ(world.seed, 12u);
+  EXPECT_EQ(again.seed, 12u);
+  EXPECT_EQ(again.metrics.d_t, batch[1].metrics.d_t);
+  EXPECT_EQ(again.metrics.tau, batch[1].metrics.tau);
+  EXPECT_EQ(again.metrics.si_p, batch[1].metrics.si_p);
+  EXPECT_EQ(again.straight_line_m, batch[1].straight_line_m);
+  EXPECT_FALSE(again.robot_path.empty());  // kept although the options say not to
+  EXPECT_EQ(again.human_paths.size(), world.humans.size());
+}
+
+TEST(SimReport, RunSummaryWritesWhatItReturns) {
+  const TempDir dir("summary");
+  const fs::path out = dir.path() / "new" / "folder";  // created by the run
+  const auto gmm = sim::makeMethod("gmm");
+  sim::SummarySpec spec;
+  spec.scenario = "A";
+  spec.episodes = 2;
+  spec.seed = 7;
+  spec.plots = 1;
+  spec.command = "sngnn2d navsim --method gmm";
+  spec.notes = {"first note", "second note"};
+  int batches = 0;
+  std::vector<int> done;
+  sim::RunProgress progress;
+  progress.batch = [&](const std::string& method, const std::string& scenario, int episodes) {
+    ++batches;
+    EXPECT_EQ(method, "gmm");
+    EXPECT_EQ(scenario, "A");
+    EXPECT_EQ(episodes, 2);
+  };
+  progress.episode = [&](const sim::EpisodeResult&, int d, int total) {
+    done.push_back(d);
+    EXPECT_EQ(total, 2);
+  };
+  const sim::RunOutput output = sim::runSummary(spec, *gmm, fastOptions(), out, progress);
+  EXPECT_EQ(batches, 1);
+  EXPECT_EQ(done, (std::vector<int>{1, 2}));
+  ASSERT_EQ(output.episodes.size(), 2u);
+  EXPECT_EQ(output.episodes[0].seed, 7u);
+  EXPECT_EQ(output.episodes[1].seed, 8u);
+  EXPECT_EQ(readText(out / "summary.md"), output.markdown);
+  EXPECT_TRUE(fs::exists(out / "episodes.json"));
+  EXPECT_TRUE(fs::exists(out / "plots" / "seed7.png"));
+  EXPECT_FALSE(fs::exists(out / "plots" / "seed8.png"));
+  const std::string& md = output.markdown;
+  EXPECT_EQ(md.rfind("# navsim: gmm on S_A\n\nCommand: `sngnn2d navsim --method gmm`\n\n", 0), 0u)
+      << md;
+  const auto first = md.find("first note"), second = md.find("second note");
+  const auto table = md.find("| method | scenario |");
+  EXPECT_LT(first, second);
+  EXPECT_LT(second, table);
+  EXPECT_NE(md.find("| gmm | S_A | 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Settings: robot radius"), std::string::npos);
+  EXPECT_NE(md.find("Episodes 7 to 8 (seed S + k)"), std::string::npos) << md;
+  EXPECT_NE(md.find("![seed 7](plots/seed7.png)"), std::string::npos) << md;
+}
+
+TEST(SimReport, RunSummaryRefusesBeforeWritingAnything) {
+  const TempDir dir("refuse");
+  const fs::path out = dir.path() / "out";
+  const auto plain = sim::makeMethod("plain");
+  sim::SummarySpec spec;
+  spec.episodes = 0;
+  EXPECT_THROW(sim::runSummary(spec, *plain, fastOptions(), out), sngnn2d::ConfigError);
+  spec = {};
+  spec.scenario = "D";
+  EXPECT_THROW(sim::runSummary(spec, *plain, fastOptions(), out), sngnn2d::ConfigError);
+  spec = {};
+  spec.plots = -1;
+  EXPECT_THROW(sim::runSummary(spec, *plain, fastOptions(), out), sngnn2d::ConfigError);
+  spec = {};
+  sim::NavOptions bad = fastOptions();
+  bad.control_rate_hz = 50.0;
+  EXPECT_THROW(sim::runSummary(spec, *plain, bad, out), sngnn2d::ConfigError);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(SimReport, UnwritableOutputIsAFileError) {
+  const TempDir dir("unwritable");
+  const fs::path file = dir.path() / "a_file";
+  std::ofstream(file) << "x";
+  sim::SummarySpec spec;
+  spec.episodes = 1;
+  spec.plots = 0;
+  EXPECT_THROW(sim::runSummary(spec, *sim::makeMethod("plain"), fastOptions(), file / "out"),
+               sngnn2d::FileError);
+  sim::ReportSpec report;
+  report.episodes = 1;
+  EXPECT_THROW(sim::runReport(report, {}, fastOptions(), file / "out"), sngnn2d::FileError);
+}
+
+TEST(SimReport, RunReportRunsEveryMethodOnTheSameEpisodes) {
+  const TempDir dir("report");
+  const auto plain = sim::makeMethod("plain");
+  const auto gmm = sim::makeMethod("gmm");
+  sim::ReportSpec spec;
+  spec.scenarios = {"A", "C"};
+  spec.episodes = 1;
+  spec.seed = 1;
+  spec.plots = 1;
+  spec.command = "sngnn2d navsim-report";
+  spec.notes = {"a note"};
+  std::vector<std::string> batches;
+  sim::RunProgress progress;
+  progress.batch = [&](const std::string& method, const std::string& scenario, int) {
+    batches.push_back(method + " " + scenario);
+  };
+  const sim::RunOutput output =
+      sim::runReport(spec, {plain.get(), gmm.get()}, fastOptions(), dir.path(), progress);
+  EXPECT_EQ(batches, (std::vector<std::string>{"plain A", "plain C", "gmm A", "gmm C"}));
+  ASSERT_EQ(output.episodes.size(), 4u);  // 2 methods x 2 scenario types x 1 episode
+  EXPECT_EQ(output.episodes[0].method, "plain");
+  EXPECT_EQ(output.episodes[1].scenario, "C");
+  EXPECT_EQ(output.episodes[2].method, "gmm");
+  EXPECT_EQ(output.episodes[0].straight_line_m, output.episodes[2].straight_line_m);
+  EXPECT_EQ(readText(dir.path() / "report.md"), output.markdown);
+  const std::string& md = output.markdown;
+  EXPECT_EQ(
+      md.rfind("# Navigation evaluation\n\nCommand: `sngnn2d navsim-report`\n\na note\n\n", 0), 0u)
+      << md;
+  EXPECT_LT(md.find("## plain"), md.find("## gmm"));
+  EXPECT_NE(md.find("## Paired comparisons"), std::string::npos);
+  EXPECT_NE(md.find("Paired: gmm minus plain"), std::string::npos);
+  EXPECT_EQ(md.find("Paired: sngnn2d"), std::string::npos);  // not run
+  EXPECT_NE(md.find("![S_C seed 1](plots/SC_seed1.png)"), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(dir.path() / "plots" / "SA_seed1.png"));
+  EXPECT_TRUE(fs::exists(dir.path() / "plots" / "SC_seed1.png"));
+  EXPECT_TRUE(fs::exists(dir.path() / "episodes.json"));
+}
+
+TEST(SimReport, RunReportWithoutMethodsAndWithBadInput) {
+  const TempDir dir("empty");
+  sim::ReportSpec spec;
+  spec.episodes = 1;
+  spec.notes = {"sngnn2d was skipped"};
+  const sim::RunOutput output = sim::runReport(spec, {}, fastOptions(), dir.path());
+  EXPECT_TRUE(output.episodes.empty());
+  EXPECT_NE(output.markdown.find("sngnn2d was skipped"), std::string::npos);
+  EXPECT_EQ(output.markdown.find("## "), std::string::npos);  // no table, no pairs, no plots
+  const auto plain = sim::makeMethod("plain");
+  EXPECT_THROW(sim::runReport(spec, {plain.get(), nullptr}, fastOptions(), dir.path() / "x"),
+               sngnn2d::ConfigError);
+  spec.scenarios = {"A", "Z"};
+  EXPECT_THROW(sim::runReport(spec, {plain.get()}, fastOptions(), dir.path() / "x"),
+               sngnn2d::ConfigError);
+  EXPECT_FALSE(fs::exists(dir.path() / "x"));
+}
+
+TEST(SimBatch, ProgressOncePerEpisodeFromTwoThreads) {
+  sim::BatchSpec spec;
+  spec.scenario = "A";
+  spec.episodes = 5;
+  spec.seed = 20;
+  spec.jobs = 2;
+  std::set<std::uint64_t> seeds;
+  std::atomic<int> inside{0};
+  bool overlapped = false;
+  const auto results = sim::runBatch(spec, *sim::makeMethod("plain"), fastOptions(),
+                                     [&](const sim::EpisodeResult& r) {
+                                       if (inside.fetch_add(1) != 0) overlapped = true;
+                                       seeds.insert(r.seed);
+                                       inside.fetch_sub(1);
+                                     });
+  EXPECT_FALSE(overlapped);
+  EXPECT_EQ(seeds, (std::set<std::uint64_t>{20, 21, 22, 23, 24}));
+  ASSERT_EQ(results.size(), 5u);
+  for (std::size_t k = 0; k < results.size(); ++k) EXPECT_EQ(results[k].seed, 20 + k);
+}
+
+TEST(SimBatch, AnEpisodesExceptionReachesTheCaller) {
+  const FailingMethod failing;
+  for (int jobs : {1, 2}) {
+    sim::BatchSpec spec;
+    spec.episodes = 3;
+    spec.jobs = jobs;
+    EXPECT_THROW(sim::runBatch(spec, failing, fastOptions()), std::runtime_error) << jobs;
+  }
+  sim::BatchSpec spec;
+  spec.jobs = 0;
+  EXPECT_THROW(sim::runBatch(spec, failing, fastOptions()), sngnn2d::ConfigError);
+}
