@@ -53,6 +53,7 @@ int runEval(const EvalArgs& a) {
       data = training::bootstrapDataset(a.data);
     } else {
       training::SocNav1Dataset d = training::socnavDataset(a.data);
+      for (const std::string& line : d.skipped_lines) std::cerr << line << ": skipped\n";
       data = std::move(d.data);
       skipped = d.skipped;
     }

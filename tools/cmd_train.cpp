@@ -49,11 +49,7 @@ int runTrain(TrainArgs a, ModelKind kind) {
     std::cerr << prefix << e.what() << "\n";
     return kExitUsage;
   }
-  for (const auto& [path, skipped] :
-       {std::pair{job.train, data.skipped_train}, std::pair{job.dev, data.skipped_dev}}) {
-    if (skipped)
-      std::cerr << path << ": " << skipped << " lines without a valid rated scene skipped\n";
-  }
+  for (const std::string& line : data.skipped_lines) std::cerr << line << ": skipped\n";
   std::cerr << job.name() << ": " << data.train.size() << " training samples, " << data.dev.size()
             << " dev samples\n";
   Model init;
@@ -86,7 +82,7 @@ int runTrain(TrainArgs a, ModelKind kind) {
                               {"dev_mse", s.dev_mse},
                               {"model", s.model.string()}};
   std::cout << out.dump(2) << "\n";
-  return data.skipped_train + data.skipped_dev == 0 ? kExitOk : kExitSomeFailed;
+  return data.skipped_lines.empty() ? kExitOk : kExitSomeFailed;
 }
 
 void addCommon(CLI::App* cmd, TrainArgs& a) {

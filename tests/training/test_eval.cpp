@@ -84,6 +84,10 @@ TEST(SocNav1Dataset, TargetsAreScoreOver100AndBadLinesAreCounted) {
   }
   const SocNav1Dataset d = socnavDataset(file);
   EXPECT_EQ(d.skipped, 3u);
+  ASSERT_EQ(d.skipped_lines.size(), 3u);
+  EXPECT_EQ(d.skipped_lines[0].rfind(file.string() + ":7: ", 0), 0u) << d.skipped_lines[0];
+  EXPECT_EQ(d.skipped_lines[1], file.string() + ":8: no score");
+  EXPECT_EQ(d.skipped_lines[2].rfind(file.string() + ":9: ", 0), 0u) << d.skipped_lines[2];
   ASSERT_EQ(d.data.size(), 6u);
   EXPECT_FALSE(d.data.isMap());
   for (std::size_t i = 0; i < 6; ++i) {

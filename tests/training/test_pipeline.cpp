@@ -153,7 +153,7 @@ TEST_F(TrainRecipe, OneDRunReportsTheEnginesFiguresOnBestModelAndResumes) {
   const TrainData data = loadTrainData(job);
   EXPECT_EQ(data.train.size(), 24u);  // mirrored
   EXPECT_EQ(data.dev.size(), 6u);
-  EXPECT_EQ(data.skipped_train, 0u);
+  EXPECT_TRUE(data.skipped_lines.empty());
   const Model init = initialModel(job);
   EXPECT_EQ(init.header.kind, ModelKind::Score1D);
   EXPECT_EQ(init.header.name, "sngnn1d");

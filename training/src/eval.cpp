@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <chrono>
+#include <optional>
 #include <string>
 
 #include "sngnn2d/errors.hpp"
@@ -18,8 +19,18 @@ SocNav1Dataset socnavDataset(const std::filesystem::path& file, bool mirror, std
   Dataset& d = out.data;
   for (const SocNav1Record& rec : readSocNav1File(file)) {
     if (limit && d.scenes.size() >= limit * (mirror ? 2 : 1)) break;
-    if (!rec.scene || !rec.scene->score || checkScene(*rec.scene)) {
+    std::optional<std::string> problem;
+    if (!rec.scene) {
+      problem = rec.error;
+    } else if (!rec.scene->score) {
+      problem = "no score";
+    } else {
+      problem = checkScene(*rec.scene);
+    }
+    if (problem) {
       ++out.skipped;
+      out.skipped_lines.push_back(file.string() + ":" + std::to_string(rec.line_number) + ": " +
+                                  *problem);
       continue;
     }
     d.scenes.push_back(*rec.scene);

@@ -211,8 +211,9 @@ TrainData loadTrainData(const TrainJob& job) {
     SocNav1Dataset dev = socnavDataset(job.dev);
     d.train = std::move(train.data);
     d.dev = std::move(dev.data);
-    d.skipped_train = train.skipped;
-    d.skipped_dev = dev.skipped;
+    d.skipped_lines = std::move(train.skipped_lines);
+    d.skipped_lines.insert(d.skipped_lines.end(), dev.skipped_lines.begin(),
+                           dev.skipped_lines.end());
   }
   for (const auto& [set, path] : {std::pair{&d.train, &job.train}, std::pair{&d.dev, &job.dev}}) {
     if (set->size() == 0) {

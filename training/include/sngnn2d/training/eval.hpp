@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/training/fit.hpp"
@@ -29,6 +30,8 @@ namespace sngnn2d::training {
 struct SocNav1Dataset {
   Dataset data;
   std::size_t skipped = 0;  ///< lines that do not parse, have no score or fail checkScene()
+  /// One message per skipped line: "<file>:<line>: <why>".
+  std::vector<std::string> skipped_lines;
 };
 
 /// The rated scenes of a SocNav1 JSON-lines file: targets score / 100 (as float), in file order.

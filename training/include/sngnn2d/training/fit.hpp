@@ -101,8 +101,8 @@ struct TrainJob {
 struct TrainData {
   Dataset train;  ///< 1d: mirrored unless job.mirror is false
   Dataset dev;
-  std::size_t skipped_train = 0;  ///< 1d: SocNav1 lines left out (eval.hpp socnavDataset)
-  std::size_t skipped_dev = 0;
+  /// 1d: the SocNav1 lines left out, "<file>:<line>: <why>" (eval.hpp socnavDataset).
+  std::vector<std::string> skipped_lines;
 };
 
 /// Reads job.train and job.dev (socnavDataset for 1d, bootstrapDataset for 2d).
