@@ -6,6 +6,7 @@
 #include <cmath>
 #include <set>
 
+#include "sngnn2d/base/check.hpp"
 #include "sngnn2d/component/logger.hpp"
 #include "sngnn2d/errors.hpp"
 
@@ -95,11 +96,12 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
     fail(where, "not valid YAML: " + e.msg);
   }
   if (root.IsNull()) return;  // an empty file changes nothing
-  checkKeys(root,
-            {"model", "domain", "qos_files", "log_level", "node_name", "threads", "max_robots",
-             "max_robot_ids", "ownership_strength",             "scene_expiry_s", "status_period_s", "robot_frame", "native_input", "ros2_namespaces",
-             "topics", "qos", "outputs", "limits"},
-            where, "");
+  checkKeys(
+      root,
+      {"model", "domain", "qos_files", "log_level", "node_name", "threads", "max_robots",
+       "max_robot_ids", "ownership_strength", "scene_expiry_s", "status_period_s", "robot_frame",
+       "native_input", "ros2_namespaces", "topics", "qos", "outputs", "limits"},
+      where, "");
   // Relative paths in the file are relative to the file's folder.
   const auto base = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
   auto resolve = [&](const std::string& p) {
@@ -176,28 +178,18 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
 void validate(const ComponentConfig& c) {
   const std::string where = "validate";
   if (c.node_name.empty()) fail(where, "node_name is empty");
-  if (c.threads < 1 || c.threads > 64) {
-    fail(where, "threads = " + std::to_string(c.threads) + " must be in [1, 64]");
-  }
-  if (c.max_robots < 1 || c.max_robots > 4096) {
-    fail(where, "max_robots = " + std::to_string(c.max_robots) + " must be in [1, 4096]");
-  }
-  if (c.ownership_strength < -1 || c.ownership_strength > 2147483647) {
-    fail(where, "ownership_strength = " + std::to_string(c.ownership_strength) +
-                    " must be -1 (the profile's) or in [0, 2147483647]");
-  }
-  if (c.max_robot_ids < c.max_robots || c.max_robot_ids > 65536) {
-    fail(where, "max_robot_ids = " + std::to_string(c.max_robot_ids) +
-                    " must be in [max_robots = " + std::to_string(c.max_robots) + ", 65536]");
-  }
-  if (!std::isfinite(c.scene_expiry_s) || c.scene_expiry_s < 0) {
-    fail(where, "scene_expiry_s = " + std::to_string(c.scene_expiry_s) +
-                    " must be finite and >= 0 (0 disables expiry)");
-  }
-  if (!std::isfinite(c.status_period_s) || c.status_period_s < 0) {
-    fail(where, "status_period_s = " + std::to_string(c.status_period_s) +
-                    " must be finite and >= 0 (0: only on rejections)");
-  }
+  check::inRange(c.threads, 1, 64, where, "threads");
+  check::inRange(c.max_robots, 1, 4096, where, "max_robots");
+  check::that(c.ownership_strength >= -1 && c.ownership_strength <= 2147483647, where,
+              "ownership_strength", static_cast<double>(c.ownership_strength),
+              "must be -1 (the profile's) or in [0, 2147483647]");
+  check::that(c.max_robot_ids >= c.max_robots && c.max_robot_ids <= 65536, where, "max_robot_ids",
+              c.max_robot_ids,
+              "must be in [max_robots = " + std::to_string(c.max_robots) + ", 65536]");
+  check::that(std::isfinite(c.scene_expiry_s) && c.scene_expiry_s >= 0, where, "scene_expiry_s",
+              c.scene_expiry_s, "must be finite and >= 0 (0 disables expiry)");
+  check::that(std::isfinite(c.status_period_s) && c.status_period_s >= 0, where, "status_period_s",
+              c.status_period_s, "must be finite and >= 0 (0: only on rejections)");
   if (c.robot_frame.empty()) fail(where, "robot_frame is empty");
   const std::pair<const char*, const std::string*> topics[] = {
       {"topics.scene", &c.topics.scene},
@@ -251,9 +243,7 @@ void validate(const NodeConfig& c) {
   validate(c.component);
   const std::string where = "validate";
   if (c.model.empty()) fail(where, "no model: --model FILE (or 'model:' in the YAML) is required");
-  if (c.domain_id < 0 || c.domain_id > 232) {
-    fail(where, "domain = " + std::to_string(c.domain_id) + " must be in [0, 232]");
-  }
+  check::inRange(c.domain_id, 0, 232, where, "domain");
   logLevelFromString(c.log_level);
   for (const auto& f : c.qos_files) {
     if (!std::filesystem::is_regular_file(f))

@@ -2,26 +2,19 @@
 
 #include <chrono>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include "sngnn2d/adapters/costmap.hpp"
+#include "sngnn2d/base/check.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/types.hpp"
 
 namespace sngnn2d::component {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
+// "sceneFromMsg: <field> = <value> is not finite" (base/check.hpp).
 void requireFinite(double v, const std::string& field) {
-  if (!std::isfinite(v)) {
-    throw InvalidSceneError("sceneFromMsg: " + field + " = " + num(v) + " is not finite");
-  }
+  check::finite<InvalidSceneError>(v, "sceneFromMsg", field);
 }
 
 // Both scene types have the same accessors: one implementation for the two.
@@ -102,7 +95,7 @@ SceneInput convertScene(const SceneMsg& in, const SceneLimits& limits) {
     human.id = h.id();
     human.x = q.x();
     human.y = q.y();
-    human.yaw = std::remainder(h.yaw() - yaw, 2.0 * M_PI);
+    human.yaw = wrapAngle(h.yaw() - yaw);
     human.vx = c * h.vx() + s * h.vy();
     human.vy = -s * h.vx() + c * h.vy();
     scene.humans.push_back(human);
@@ -114,7 +107,7 @@ SceneInput convertScene(const SceneMsg& in, const SceneLimits& limits) {
     object.id = o.id();
     object.x = q.x();
     object.y = q.y();
-    object.yaw = std::remainder(o.yaw() - yaw, 2.0 * M_PI);
+    object.yaw = wrapAngle(o.yaw() - yaw);
     scene.objects.push_back(object);
   }
   scene.room.reserve(in.walls().points().size());
@@ -240,12 +233,12 @@ double yawFromQuaternion(const geo::Quaternion_& q, const std::string& field) {
   for (int i = 0; i < 4; ++i) requireFinite(v[i], field + names[i]);
   const double norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
   if (std::abs(norm - 1.0) > 1e-3) {
-    throw InvalidSceneError("sceneFromMsg: " + field + " has length " + num(norm) +
+    throw InvalidSceneError("sceneFromMsg: " + field + " has length " + check::num(norm) +
                             ", expected a unit quaternion (the identity is w = 1)");
   }
   if (std::abs(v[0]) > 1e-3 || std::abs(v[1]) > 1e-3) {
-    throw InvalidSceneError("sceneFromMsg: " + field + " = (" + num(v[0]) + ", " + num(v[1]) +
-                            ", " + num(v[2]) + ", " + num(v[3]) +
+    throw InvalidSceneError("sceneFromMsg: " + field + " = (" + check::num(v[0]) + ", " +
+                            check::num(v[1]) + ", " + check::num(v[2]) + ", " + check::num(v[3]) +
                             ") is not a rotation about z (scenes are planar)");
   }
   return 2.0 * std::atan2(v[2], v[3]);

@@ -4,13 +4,15 @@
 //   sngnn2d_node --model FILE [--config FILE.yaml] [--domain N] [--qos FILE.xml]
 //                [--ros2-namespace NS] [--threads N] [--max-robots N]
 //
-// Exit codes: 0 clean stop (SIGINT, SIGTERM, --duration), 1 runtime failure, 2 bad arguments or
-// configuration (QoS file or profile included), 3 model not loadable.
+// Exit codes (sngnn2d/base/exit_codes.hpp): 0 clean stop (SIGINT, SIGTERM, --duration), 2 bad
+// arguments or configuration (QoS file or profile included), 3 model not loadable, 4 runtime or
+// DDS failure.
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <ctime>
 #include <iostream>
 
+#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/component/component.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
 #include "sngnn2d/component/qos.hpp"
@@ -19,9 +21,9 @@
 
 namespace {
 
-constexpr int kExitRuntime = 1;
-constexpr int kExitConfig = 2;
-constexpr int kExitModel = 3;
+constexpr int kExitRuntime = sngnn2d::kExitRuntimeError;
+constexpr int kExitConfig = sngnn2d::kExitUsage;
+constexpr int kExitModel = sngnn2d::kExitModelError;
 
 // Waits for SIGINT or SIGTERM (blocked in every thread, see main), or for `duration_s` when > 0.
 int waitForStop(double duration_s) {
@@ -56,6 +58,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "sngnn2d_node: SNGNN-2D social navigation maps as a Fast DDS component.\n"
       "Reads scenes, publishes cost maps (docs/component.md)."};
+  app.footer(
+      "Exit codes: 0 clean stop (SIGINT, SIGTERM, --duration), 2 bad arguments or configuration, "
+      "3 model file unusable, 4 runtime or DDS failure.");
   NodeConfig config;
   std::string model, config_file, log_level;
   int domain = 0, threads = 1, max_robots = 64, max_robot_ids = 1024;
@@ -74,12 +79,12 @@ int main(int argc, char** argv) {
   auto* o_threads = app.add_option("--threads", threads, "Worker threads running the engine");
   auto* o_max_robots =
       app.add_option("--max-robots", max_robots, "Robots served at once (1..4096), bounds memory");
-  auto* o_max_robot_ids = app.add_option(
-      "--max-robot-ids", max_robot_ids, "Distinct robot ids over the node's life (native topic)");
+  auto* o_max_robot_ids = app.add_option("--max-robot-ids", max_robot_ids,
+                                         "Distinct robot ids over the node's life (native topic)");
   std::int64_t ownership_strength = -1;
-  auto* o_strength = app.add_option(
-      "--ownership-strength", ownership_strength,
-      "Strength of the map writer under exclusive ownership (docs/robustness.md)");
+  auto* o_strength =
+      app.add_option("--ownership-strength", ownership_strength,
+                     "Strength of the map writer under exclusive ownership (docs/robustness.md)");
   auto* o_expiry =
       app.add_option("--expiry", expiry_s, "Drop scenes older than this [s] (0: never)");
   auto* o_log = app.add_option("--log-level", log_level, "debug, info, warning or error");
@@ -88,7 +93,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
-    return rc == 0 ? 0 : kExitConfig;
+    return rc == 0 ? sngnn2d::kExitOk : kExitConfig;
   }
 
   try {
@@ -146,5 +151,5 @@ int main(int argc, char** argv) {
     std::cerr << "sngnn2d_node: " << e.what() << '\n';
     return kExitRuntime;
   }
-  return 0;
+  return sngnn2d::kExitOk;
 }

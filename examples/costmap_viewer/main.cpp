@@ -15,6 +15,7 @@
 #include "sngnn2d/adapters/grid.hpp"
 #include "sngnn2d/adapters/image_files.hpp"
 #include "sngnn2d/adapters/render.hpp"
+#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/component/config.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
 #include "sngnn2d/component/messages.hpp"
@@ -148,6 +149,7 @@ std::string safeName(std::string s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"costmap_viewer: writes sngnn2d cost maps as PNG heat maps"};
+  app.footer("Exit codes: 0 on a clean stop, 2 bad arguments, 4 DDS failure.");
   std::string out_dir, ns, qos_file, profile = "sngnn2d_participant",
                                      reader_profile = "sngnn2d_realtime";
   int domain = 0;
@@ -168,7 +170,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return app.exit(e) == 0 ? sngnn2d::kExitOk : sngnn2d::kExitUsage;
   }
   if (!ns.empty() && app.count("--reader-profile") == 0) reader_profile = "sngnn2d_ros2_default";
   if (show) {
@@ -199,7 +201,7 @@ int main(int argc, char** argv) {
         ReturnCode_t::RETCODE_OK) {
       std::cerr << "costmap_viewer: data_reader profile '" << reader_profile << "' is not in "
                 << qos_file << '\n';
-      return 2;
+      return sngnn2d::kExitUsage;
     }
     comp::TopicPtr topic;
     comp::ReaderPtr reader;
@@ -240,7 +242,7 @@ int main(int argc, char** argv) {
     std::cout << "costmap_viewer: wrote " << written << " map(s)" << std::endl;
   } catch (const std::exception& e) {
     std::cerr << "costmap_viewer: " << e.what() << '\n';
-    return 1;
+    return sngnn2d::kExitRuntimeError;
   }
-  return 0;
+  return sngnn2d::kExitOk;
 }

@@ -2,9 +2,13 @@
 // application already has. README.md beside this file.
 //
 //   embed_component MODEL_FILE [DOMAIN]
+//
+// Exit codes (sngnn2d/base/exit_codes.hpp): 0 stopped by Ctrl-C or SIGTERM, 2 bad arguments, 3 the
+// model file cannot be loaded, 4 DDS or the component failed.
 #include <csignal>
 #include <iostream>
 
+#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/component/component.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
 #include "sngnn2d/component/qos.hpp"
@@ -12,8 +16,17 @@
 
 int main(int argc, char** argv) {
   if (argc < 2 || argc > 3) {
-    std::cerr << "usage: embed_component MODEL_FILE [DOMAIN]\n";
-    return 2;
+    std::cerr << "usage: embed_component MODEL_FILE [DOMAIN]\n"
+                 "exit codes: 0 stopped by a signal, 2 bad arguments, 3 model unusable, 4 DDS or "
+                 "component failure\n";
+    return sngnn2d::kExitUsage;
+  }
+  int domain = 0;
+  try {
+    domain = argc == 3 ? std::stoi(argv[2]) : 0;
+  } catch (const std::exception&) {
+    std::cerr << "embed_component: DOMAIN '" << argv[2] << "' is not a number\n";
+    return sngnn2d::kExitUsage;
   }
   namespace comp = sngnn2d::component;
   // Block the stop signals before any thread exists (every thread inherits the mask), so that
@@ -23,14 +36,19 @@ int main(int argc, char** argv) {
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::shared_ptr<const sngnn2d::Engine> engine;
+  try {
+    engine = std::make_shared<const sngnn2d::Engine>(sngnn2d::loadModel(argv[1]));
+  } catch (const std::exception& e) {
+    std::cerr << "embed_component: cannot load model '" << argv[1] << "': " << e.what() << '\n';
+    return sngnn2d::kExitModelError;
+  }
   try {
     // The application's own participant (here: the shipped profiles, default transports).
     comp::loadQosFile(comp::shippedQosFile());
-    comp::ParticipantPtr participant =
-        comp::makeParticipant(argc == 3 ? std::stoi(argv[2]) : 0, "sngnn2d_participant");
+    comp::ParticipantPtr participant = comp::makeParticipant(domain, "sngnn2d_participant");
 
     // The component joins it: scenes on sngnn2d/scene in, maps on sngnn2d/costmap out.
-    auto engine = std::make_shared<const sngnn2d::Engine>(sngnn2d::loadModel(argv[1]));
     comp::Component component(*participant, comp::ComponentConfig{}, engine);
 
     // Wait for Ctrl-C; the component works on its own threads meanwhile.
@@ -41,7 +59,7 @@ int main(int argc, char** argv) {
               << " map(s) out" << std::endl;
   } catch (const std::exception& e) {
     std::cerr << "embed_component: " << e.what() << '\n';
-    return 1;
+    return sngnn2d::kExitRuntimeError;
   }
-  return 0;
+  return sngnn2d::kExitOk;
 }

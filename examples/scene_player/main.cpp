@@ -8,6 +8,7 @@
 #include <iostream>
 #include <thread>
 
+#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/component/config.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
 #include "sngnn2d/component/messages.hpp"
@@ -43,6 +44,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "scene_player: publishes SocNav1 scenes (or generated ones) as sngnn2d Scene "
       "samples at a set rate"};
+  app.footer(
+      "Exit codes: 0 after the last scene or on Ctrl-C, 2 bad arguments or no scenes, 4 DDS "
+      "failure.");
   std::string scenes_file, qos_file, profile = "sngnn2d_participant",
                                      writer_profile = "sngnn2d_realtime";
   int domain = 0;
@@ -72,7 +76,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return app.exit(e) == 0 ? sngnn2d::kExitOk : sngnn2d::kExitUsage;
   }
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
@@ -97,7 +101,7 @@ int main(int argc, char** argv) {
 #endif
   } catch (const std::exception& e) {
     std::cerr << "scene_player: " << e.what() << '\n';
-    return 2;
+    return sngnn2d::kExitUsage;
   }
   if (scenes.empty()) {
     std::cerr << "scene_player: no scenes (give --scenes FILE.jsonl"
@@ -105,7 +109,7 @@ int main(int argc, char** argv) {
               << " or --generate SEED"
 #endif
               << ")\n";
-    return 2;
+    return sngnn2d::kExitUsage;
   }
   if (count == 0) count = scenes.size();
   if (robot_ids.empty() && namespaces.empty()) robot_ids = {"robot1"};
@@ -113,7 +117,7 @@ int main(int argc, char** argv) {
     if (id.empty() || id.size() > comp::kMaxRobotIdLength) {
       std::cerr << "scene_player: --robot-id '" << id << "' must have 1.."
                 << comp::kMaxRobotIdLength << " characters\n";
-      return 2;
+      return sngnn2d::kExitUsage;
     }
   }
 
@@ -127,7 +131,7 @@ int main(int argc, char** argv) {
         ReturnCode_t::RETCODE_OK) {
       std::cerr << "scene_player: data_writer profile '" << writer_profile << "' is not in "
                 << qos_file << '\n';
-      return 2;
+      return sngnn2d::kExitUsage;
     }
     std::vector<Output> outputs;
     if (!robot_ids.empty()) {
@@ -196,7 +200,7 @@ int main(int argc, char** argv) {
     for (auto& o : outputs) o.writer.reset();
   } catch (const std::exception& e) {
     std::cerr << "scene_player: " << e.what() << '\n';
-    return 1;
+    return sngnn2d::kExitRuntimeError;
   }
-  return 0;
+  return sngnn2d::kExitOk;
 }

@@ -13,6 +13,7 @@
 #include "geometry_msgs.h"
 #include "nav_msgs.h"
 #include "nav_msgsPubSubTypes.h"
+#include "sngnn2d/base/geometry.hpp"
 #include "sngnn2d/component/keyed_types.hpp"
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/scene.hpp"
@@ -35,13 +36,6 @@ inline constexpr const char* kKeyedCostMapTypeName = "sngnn2d_msgs::msg::dds_::K
 inline constexpr const char* kStatusTypeName = "sngnn2d_msgs::msg::dds_::Status_";
 inline constexpr const char* kOccupancyGridTypeName = "nav_msgs::msg::dds_::OccupancyGrid_";
 
-/// A planar pose [m, m, rad].
-struct PlanarPose {
-  double x = 0.0;
-  double y = 0.0;
-  double yaw = 0.0;
-};
-
 /// A scene as received, converted to the robot frame, with what the answer has to echo.
 struct SceneInput {
   std::string robot_id;
@@ -49,7 +43,7 @@ struct SceneInput {
   std::string frame_id;
   std::uint32_t sequence_number = 0;
   geo::Pose_ robot_pose_msg;  ///< the pose as received (echoed in the map)
-  PlanarPose robot_pose;      ///< the same as x, y, yaw
+  Pose2D robot_pose;          ///< the same as x, y, yaw (base/geometry.hpp)
   Scene scene;                ///< robot frame
 };
 

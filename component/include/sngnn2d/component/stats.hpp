@@ -35,6 +35,8 @@ struct StatusSnapshot {
   std::uint64_t rejected_invalid = 0;  ///< failed conversion or validation
   std::string last_error;              ///< text of the last rejection
   std::string last_error_robot_id;
+  /// Robots holding a slot of the newest-scene queue now (at most max_robots): a robot keeps its
+  /// slot while idle until a new robot needs it. Not the number of distinct robot ids seen.
   std::uint32_t robots = 0;
   std::uint32_t incompatible_qos = 0;  ///< incompatible-QoS events (our readers and writers)
   std::uint32_t matched_scene_writers = 0;
