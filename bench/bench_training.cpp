@@ -17,7 +17,7 @@ struct BenchConfig {
 
 void BM_SampleMap(benchmark::State& state) {
   sngnn2d::ArchitectureOptions arch;
-  arch.kind = ModelKind::Score1D;
+  arch.kind = sngnn2d::ModelKind::Score1D;
   const sngnn2d::Model m = sngnn2d::initRandomModel(arch, BenchConfig{}.model_seed);
   sngnn2d::training::MapSampler sampler(m, static_cast<int>(state.range(0)));
   std::vector<sngnn2d::Scene> scenes;
@@ -39,7 +39,7 @@ BENCHMARK(BM_SampleMap)->Arg(256)->Arg(1024)->Arg(5329)->Unit(benchmark::kMillis
 // to a cell, validated, built and run on its own), against one SNGNN-2D inference.
 void BM_Map1DSeparateQueries(benchmark::State& state) {
   sngnn2d::ArchitectureOptions arch;
-  arch.kind = ModelKind::Score1D;
+  arch.kind = sngnn2d::ModelKind::Score1D;
   const sngnn2d::Engine engine(sngnn2d::initRandomModel(arch, BenchConfig{}.model_seed));
   const sngnn2d::Scene scene = sngnn2d::training::generateScene(BenchConfig{}.scene_seed, 3);
   for (auto _ : state) {
