@@ -8,7 +8,7 @@ uint64 dropped_expired           # older than the expiry age when their turn cam
 uint64 rejected_invalid          # failed conversion or validation
 string last_error                # text of the last rejection ("" if none)
 string last_error_robot_id
-uint32 robots                    # distinct robot ids seen
+uint32 robots                    # robots holding a queue slot now (at most max_robots)
 uint32 incompatible_qos          # incompatible-QoS events on the node's readers and writers
 uint32 matched_scene_writers
 uint32 matched_map_readers
