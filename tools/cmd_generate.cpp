@@ -8,20 +8,20 @@
 // "gen-<S>-<index>", no score. Scene k of seed S is the same whatever --count and --start-index,
 // so a large set can be written in pieces (--start-index 0 --count 1000, then --start-index 1000
 // ...) and concatenated. Progress goes to stderr every two seconds, and a summary at the end.
-// Exit code 0 on success, 1 on an I/O or generation error (with a message on stderr).
+// Exit code (base/exit_codes.hpp): 0 done; 2 unusable options (an overflowing index); 4 the
+// file could not be written or a scene could not be drawn (with a message on stderr).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdint>
 #include <exception>
-#include <fstream>
 #include <iostream>
-#include <limits>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
 #include "sngnn2d/base/exit_codes.hpp"
-#include "sngnn2d/socnav1.hpp"
+#include "sngnn2d/base/file_io.hpp"
+#include "sngnn2d/errors.hpp"
 #include "sngnn2d/training/generator.hpp"
 
 namespace sngnn2d::cli {
@@ -37,16 +37,6 @@ struct GenerateArgs {
 
 int runGenerate(const GenerateArgs& args) {
   using Clock = std::chrono::steady_clock;
-  if (args.count > std::numeric_limits<std::uint64_t>::max() - args.start_index) {
-    std::cerr << "sngnn2d generate: --start-index " << args.start_index << " + --count "
-              << args.count << " overflows the scene index\n";
-    return kExitUsage;
-  }
-  std::ofstream file(args.out, std::ios::binary | std::ios::trunc);
-  if (!file) {
-    std::cerr << "sngnn2d generate: cannot open --out " << args.out << " for writing\n";
-    return kExitUsage;
-  }
   training::GeneratorOptions options;
   if (args.room_style == "socnav1") {  // the room mix SocNav1's published scenes show
     options.reject_plain_rectangles = true;
@@ -54,28 +44,23 @@ int runGenerate(const GenerateArgs& args) {
   }
   const auto start = Clock::now();
   auto last_report = start;
-  for (std::uint64_t i = 0; i < args.count; ++i) {
-    const std::uint64_t index = args.start_index + i;
-    file << toSocNav1(training::generateScene(args.seed, index, options)) << '\n';
-    if (!file) {
-      std::cerr << "sngnn2d generate: write to " << args.out << " failed at scene " << index
-                << "\n";
-      return kExitRuntimeError;
-    }
+  const auto progress = [&](std::uint64_t written, std::uint64_t count) {
     const auto now = Clock::now();
-    if (now - last_report >= std::chrono::seconds(2)) {
-      last_report = now;
-      const double seconds = std::chrono::duration<double>(now - start).count();
-      std::cerr << "sngnn2d generate: " << (i + 1) << "/" << args.count << " scenes ("
-                << static_cast<int>(100.0 * static_cast<double>(i + 1) /
-                                    static_cast<double>(args.count))
-                << "%), " << static_cast<long long>(static_cast<double>(i + 1) / seconds)
-                << " scenes/s\n";
-    }
-  }
-  file.close();
-  if (!file) {
-    std::cerr << "sngnn2d generate: closing " << args.out << " failed\n";
+    if (now - last_report < std::chrono::seconds(2)) return;
+    last_report = now;
+    const double seconds = std::chrono::duration<double>(now - start).count();
+    std::cerr << "sngnn2d generate: " << written << "/" << count << " scenes ("
+              << static_cast<int>(100.0 * static_cast<double>(written) / static_cast<double>(count))
+              << "%), " << static_cast<long long>(static_cast<double>(written) / seconds)
+              << " scenes/s\n";
+  };
+  try {
+    training::writeSceneFile(args.out, args.seed, args.start_index, args.count, options, progress);
+  } catch (const ConfigError& e) {
+    std::cerr << "sngnn2d generate: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const FileError& e) {
+    std::cerr << "sngnn2d generate: " << e.what() << "\n";
     return kExitRuntimeError;
   }
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -107,7 +92,7 @@ void registerGenerate(CLI::App& app, int& exit_code) {
       exit_code = runGenerate(*args);
     } catch (const std::exception& e) {
       std::cerr << "sngnn2d generate: " << e.what() << "\n";
-      exit_code = 1;
+      exit_code = kExitRuntimeError;
     }
   });
 }

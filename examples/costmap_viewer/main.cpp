@@ -17,6 +17,7 @@
 #include "sngnn2d/adapters/render.hpp"
 #include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/component/config.hpp"
+#include "sngnn2d/component/costmap_client.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
 #include "sngnn2d/component/messages.hpp"
 #include "sngnn2d/component/qos.hpp"
@@ -68,35 +69,20 @@ class Inbox {
   std::deque<Received> items_;
 };
 
-// Native KeyedCostMap_: costs as published.
-class NativeListener : public fdds::DataReaderListener {
- public:
-  explicit NativeListener(Inbox& inbox) : inbox_(inbox) {}
-  void on_data_available(fdds::DataReader* reader) override {
-    try {
-      comp::msg::KeyedCostMap_ m;
-      fdds::SampleInfo info;
-      while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data) continue;
-        // Latency of this frame: the node's own figures, and the scene's age on arrival here
-        // (publisher and viewer on one host share the clock).
-        const auto age = comp::stampAgeUs(m.header().stamp());
-        std::ostringstream timing;
-        timing.precision(3);
-        timing << std::fixed << "graph " << m.timing().graph_us() / 1000.0 << " ms, inference "
-               << m.timing().inference_us() / 1000.0 << " ms, scene to map arrival "
-               << (age ? *age / 1000.0 : -1.0) << " ms";
-        inbox_.push({m.robot_id().to_string() + "_" + std::to_string(m.sequence_number()),
-                     comp::costFromMsg(m), timing.str()});
-      }
-    } catch (const std::exception& e) {
-      std::cerr << "costmap_viewer: sample dropped: " << e.what() << '\n';
-    }
-  }
-
- private:
-  Inbox& inbox_;
-};
+// Native KeyedCostMap_ through a listen-only CostMapClient for every robot: costs as published,
+// with the node's timing fields. Runs in the DDS listener thread: only formats and queues.
+void pushNative(Inbox& inbox, const comp::CostMapReply& reply) {
+  // The node's own figures, and the scene's age on arrival here (publisher and viewer on one
+  // host share the clock).
+  std::ostringstream timing;
+  timing.precision(3);
+  timing << std::fixed << "graph " << reply.message->timing().graph_us() / 1000.0
+         << " ms, inference " << reply.message->timing().inference_us() / 1000.0
+         << " ms, scene to map arrival "
+         << (reply.latency_us >= 0.0 ? reply.latency_us / 1000.0 : -1.0) << " ms";
+  inbox.push({reply.robot_id + "_" + std::to_string(reply.sequence_number), reply.cost,
+              timing.str()});
+}
 
 // ROS 2 OccupancyGrid_: values 0..100 back to cost in [0, 1] (-1 unknown shown as 1), and from
 // the grid order back to the engine's image order (the adapters' inverse reordering).
@@ -192,31 +178,45 @@ int main(int argc, char** argv) {
     if (qos_file.empty()) qos_file = comp::shippedQosFile().string();
     comp::loadQosFile(qos_file);
     Inbox inbox;
-    NativeListener native(inbox);
     GridListener grids(inbox, safeName(comp::normaliseNamespace(ns)));
     comp::ParticipantPtr participant = comp::makeParticipant(domain, profile);
-    comp::SubscriberPtr subscriber = comp::makeSubscriber(*participant);
-    fdds::DataReaderQos qos;
-    if (subscriber->get_datareader_qos_from_profile(reader_profile, qos) !=
-        ReturnCode_t::RETCODE_OK) {
-      std::cerr << "costmap_viewer: data_reader profile '" << reader_profile << "' is not in "
-                << qos_file << '\n';
-      return sngnn2d::kExitUsage;
-    }
+    comp::SubscriberPtr subscriber;
     comp::TopicPtr topic;
     comp::ReaderPtr reader;
+    std::unique_ptr<comp::CostMapClient> native;
+    std::string listening;
     if (ns.empty()) {
-      comp::registerType(*participant, fdds::TypeSupport(new comp::KeyedCostMapPubSubType()));
-      topic = comp::makeTopic(*participant, "sngnn2d/costmap", comp::kKeyedCostMapTypeName);
-      reader = comp::makeReader(*subscriber, *topic, qos, &native);
+      // Every robot's maps, no scene writer: the viewer is not a scene publisher.
+      comp::CostMapClientOptions options;
+      options.scene_topic.clear();
+      options.all_robots = true;
+      options.costmap_reader_profile = reader_profile;
+      try {
+        native = std::make_unique<comp::CostMapClient>(
+            *participant, options,
+            [&inbox](const comp::CostMapReply& reply) { pushNative(inbox, reply); });
+      } catch (const sngnn2d::ConfigError& e) {
+        std::cerr << "costmap_viewer: " << e.what() << '\n';
+        return sngnn2d::kExitUsage;
+      }
+      listening = options.costmap_topic;
     } else {
+      subscriber = comp::makeSubscriber(*participant);
+      fdds::DataReaderQos qos;
+      if (subscriber->get_datareader_qos_from_profile(reader_profile, qos) !=
+          ReturnCode_t::RETCODE_OK) {
+        std::cerr << "costmap_viewer: data_reader profile '" << reader_profile << "' is not in "
+                  << qos_file << '\n';
+        return sngnn2d::kExitUsage;
+      }
       comp::registerType(*participant,
                          fdds::TypeSupport(new comp::nav::OccupancyGrid_PubSubType()));
       topic = comp::makeTopic(*participant, comp::ros2TopicName(ns, "costmap"),
                               comp::kOccupancyGridTypeName);
       reader = comp::makeReader(*subscriber, *topic, qos, &grids);
+      listening = topic->get_name();
     }
-    std::cout << "costmap_viewer: listening on " << topic->get_name() << ", writing to " << out_dir
+    std::cout << "costmap_viewer: listening on " << listening << ", writing to " << out_dir
               << std::endl;
     std::size_t written = 0;
     while (!g_stop && (count == 0 || written < count)) {
@@ -239,6 +239,7 @@ int main(int argc, char** argv) {
 #endif
     }
     reader.reset();  // no listener call after this point
+    native.reset();
     std::cout << "costmap_viewer: wrote " << written << " map(s)" << std::endl;
   } catch (const std::exception& e) {
     std::cerr << "costmap_viewer: " << e.what() << '\n';

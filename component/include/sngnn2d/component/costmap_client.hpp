@@ -3,12 +3,13 @@
 // receives that robot's KeyedCostMap_, so a program can ask "the map for this scene" and wait for
 // the answer with that sequence number.
 //
-//   auto participant = sngnn2d::component::makeParticipant(domain,
-//   "sngnn2d_participant_localhost"); sngnn2d::component::CostMapClient client(*participant,
-//   {.robot_id = "robot7"}); client.waitForNode(std::chrono::seconds(10));         // the node's
-//   reader and writer matched std::optional<CostMapReply> reply = client.request(scene);  // send,
-//   wait, retry if (reply) use(reply->cost);                            // robot frame, cost = 1 -
-//   acceptability
+// clang-format off
+//   auto participant = makeParticipant(domain, "sngnn2d_participant_localhost");
+//   CostMapClient client(*participant, {.robot_id = "robot7"});
+//   client.waitForNode(std::chrono::seconds(10));    // the node's reader and writer matched
+//   std::optional<CostMapReply> reply = client.request(scene);   // send, wait, retry
+//   if (reply) use(reply->cost);                     // robot frame, cost = 1 - acceptability
+// clang-format on
 //
 // Every map the node publishes for this robot id is also kept (latest()) and handed to an
 // optional callback (in the DDS listener thread: keep it short; it runs before request() or
