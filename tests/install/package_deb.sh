@@ -20,13 +20,16 @@ version=$(sed -n 's/^CPACK_PACKAGE_VERSION:STRING=//p; s/^CMAKE_PROJECT_VERSION:
   "$build/CMakeCache.txt" | head -n 1)
 [ -z "$version" ] || [ "$(field Version)" = "$version" ] || fail "Version '$(field Version)' is not $version"
 [ -n "$(field Maintainer)" ] || fail "no Maintainer"
-depends=$(field Depends)
-for d in libeigen3-dev libc6 libstdc++6; do
-  grep -q "$d" <<< "$depends" || fail "Depends lacks $d: $depends"
-done
-
 dpkg-deb -c "$deb" > "$work/contents.txt"
 echo "== dpkg-deb -c: $(wc -l < "$work/contents.txt") entries"
+# Declared by hand (the config file's find_dependency), and found by dpkg-shlibdeps in the
+# programs when there are programs (an engine-only build has none).
+depends=$(field Depends)
+needed=(libeigen3-dev)
+grep -q ' ./usr/bin/.' "$work/contents.txt" && needed+=(libc6 libstdc++6)
+for d in "${needed[@]}"; do
+  grep -q "$d" <<< "$depends" || fail "Depends lacks $d: $depends"
+done
 expect=(./usr/include/sngnn2d/engine.hpp ./usr/include/sngnn2d/base/rng.hpp
         ./usr/share/sngnn2d/models/sngnn2d.model ./usr/share/sngnn2d/models/MODEL_CARD.md
         /sngnn2dConfig.cmake /sngnn2dConfigVersion.cmake /sngnn2dTargets.cmake /libsngnn2d_engine.a)
