@@ -54,10 +54,10 @@ if [ "$component" = 1 ]; then
   "$work/consumer/component_consumer" || fail "component_consumer"
   # The installed node finds the installed QoS file relative to itself: the prefix is not the
   # one the build was configured with, and no override is set.
-  step "run the installed sngnn2d_node for 1 s (loopback, domain 91)"
+  step "run the installed sngnn2d_node for 1 s (loopback, domain 211)"
   echo "qos: {participant: sngnn2d_participant_localhost}" > "$work/node.yaml"
   env -u SNGNN2D_QOS_FILE "$prefix/bin/sngnn2d_node" --model "$prefix/share/sngnn2d/models/sngnn2d.model" \
-    --config "$work/node.yaml" --domain 91 --duration 1 > "$work/node.log" 2>&1 || {
+    --config "$work/node.yaml" --domain 211 --duration 1 > "$work/node.log" 2>&1 || {
     cat "$work/node.log"; fail "installed sngnn2d_node"; }
 fi
 echo "install_consumer: ok"
