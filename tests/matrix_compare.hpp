@@ -29,9 +29,9 @@ template <typename A, typename B>
     }
   }
   if (worst <= tolerance) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "max |a - b| = " << worst << " at (" << wr << ", " << wc
-                                       << "): " << a(wr, wc) << " vs " << b(wr, wc)
-                                       << " (tolerance " << tolerance << ")";
+  return ::testing::AssertionFailure()
+         << "max |a - b| = " << worst << " at (" << wr << ", " << wc << "): " << a(wr, wc) << " vs "
+         << b(wr, wc) << " (tolerance " << tolerance << ")";
 }
 
 }  // namespace sngnn2d::test

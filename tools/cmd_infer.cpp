@@ -20,9 +20,9 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/adapters/image_files.hpp"
 #include "sngnn2d/adapters/render.hpp"
+#include "sngnn2d/base/exit_codes.hpp"
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/socnav1.hpp"
 
@@ -64,8 +64,8 @@ int runInfer(const InferArgs& args) {
     return kExitModelError;
   }
   if (engine->header().kind != ModelKind::Map2D) {
-    std::cerr << "sngnn2d infer: --model " << args.model << " is a " << toString(engine->header().kind)
-              << " model; infer needs a 2d model\n";
+    std::cerr << "sngnn2d infer: --model " << args.model << " is a "
+              << toString(engine->header().kind) << " model; infer needs a 2d model\n";
     return kExitModelError;
   }
   std::vector<SocNav1Record> records;

@@ -8,8 +8,8 @@
 #include <string_view>
 
 #include "sngnn2d/adapters/errors.hpp"
-#include "sngnn2d/base/check.hpp"
 #include "sngnn2d/adapters/grid.hpp"
+#include "sngnn2d/base/check.hpp"
 
 namespace sngnn2d::adapters::detail {
 

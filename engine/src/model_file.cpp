@@ -72,8 +72,8 @@ T field(const json& j, const char* name) {
   try {
     return value.get<T>();
   } catch (const json::exception&) {
-    throw ModelFileError(std::string("loadModel: header field '") + name + "' = " +
-                         quoted(value) + " has the wrong type");
+    throw ModelFileError(std::string("loadModel: header field '") + name + "' = " + quoted(value) +
+                         " has the wrong type");
   }
 }
 

@@ -80,8 +80,8 @@ void pushNative(Inbox& inbox, const comp::CostMapReply& reply) {
          << " ms, inference " << reply.message->timing().inference_us() / 1000.0
          << " ms, scene to map arrival "
          << (reply.latency_us >= 0.0 ? reply.latency_us / 1000.0 : -1.0) << " ms";
-  inbox.push({reply.robot_id + "_" + std::to_string(reply.sequence_number), reply.cost,
-              timing.str()});
+  inbox.push(
+      {reply.robot_id + "_" + std::to_string(reply.sequence_number), reply.cost, timing.str()});
 }
 
 // ROS 2 OccupancyGrid_: values 0..100 back to cost in [0, 1] (-1 unknown shown as 1), and from

@@ -94,7 +94,8 @@ TEST(Faults, ScenePublisherKilledAndRestarted) {
       "--rate",     "20",
       "--wait",     "30"};
   auto player = std::make_unique<Process>(player_args, SNGNN2D_SCENE_PLAYER_EXE);
-  ASSERT_TRUE(waitForMap(maps, [](const auto&) { return true; }, 30s))
+  ASSERT_TRUE(waitForMap(
+      maps, [](const auto&) { return true; }, 30s))
       << player->output() << node.output();
   ASSERT_TRUE(status.waitFor([](const auto& s) { return s.matched_scene_writers() == 1; }, 10s));
 
@@ -126,11 +127,11 @@ TEST(Faults, ScenePublisherKilledAndRestarted) {
   EXPECT_GT(settled->published(), 0u);
   // And it still answers after the lease: a map newer than the settled status.
   const std::int64_t settled_ns = stampNs(settled->header().stamp());
-  EXPECT_TRUE(
-      waitForMap(
-          maps, [&](const auto& r) { return stampNs(r.message->header().stamp()) > settled_ns; },
-          10s)
-          .has_value());
+  EXPECT_TRUE(waitForMap(
+                  maps,
+                  [&](const auto& r) { return stampNs(r.message->header().stamp()) > settled_ns; },
+                  10s)
+                  .has_value());
 
   player->signal(SIGTERM);
   EXPECT_EQ(player->wait(), 0) << player->output();
@@ -187,7 +188,9 @@ TEST(Faults, NodeKilledAndRestartedUnderTheSameEndpoints) {
     }
   } join{publishing, publisher};
 
-  ASSERT_TRUE(waitForMap(client, [](const auto&) { return true; }, 30s)) << node->output();
+  ASSERT_TRUE(waitForMap(
+      client, [](const auto&) { return true; }, 30s))
+      << node->output();
   node->signal(SIGKILL);
   EXPECT_EQ(node->wait(), -2) << "the node was not killed";
   const std::int64_t killed_ns = nowNs();
@@ -305,9 +308,9 @@ TEST(Faults, DamagedModelFileIsNamedAndExitsThree) {
 }
 
 // A reader that keeps every sample with the writer it came from (SampleInfo::publication_handle,
-// the writer's GUID, as CostMapReply::writer), with a deeper history than the profile's so that samples of two writers for
-// one instance cannot replace each other before they are taken (keep-last is per instance, not
-// per writer).
+// the writer's GUID, as CostMapReply::writer), with a deeper history than the profile's so that
+// samples of two writers for one instance cannot replace each other before they are taken
+// (keep-last is per instance, not per writer).
 template <typename PubSubType>
 class ByWriter : public dds::DataReaderListener {
  public:

@@ -162,10 +162,10 @@ TEST(ModelFile, IntegerFieldsRefuseFloatsAndOutOfRangeValues) {
   const auto at = p.header.find("\"num_relations\":24");
   ASSERT_NE(at, std::string::npos) << p.header;
   // value in the file, as the error message quotes it, the reason
-  for (const auto& [value, quoted, message] : std::vector<std::array<std::string, 3>>{
-           {"1e300", "1e+300", "is not an integer"},
-           {"24.5", "24.5", "is not an integer"},
-           {"4294967296", "4294967296", "is not in ["}}) {
+  for (const auto& [value, quoted, message] :
+       std::vector<std::array<std::string, 3>>{{"1e300", "1e+300", "is not an integer"},
+                                               {"24.5", "24.5", "is not an integer"},
+                                               {"4294967296", "4294967296", "is not in ["}}) {
     std::string header = p.header;
     header.replace(at, 18, "\"num_relations\":" + value);
     const std::string err = loadError(rawFile(header, p.tensors));

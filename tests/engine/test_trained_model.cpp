@@ -12,7 +12,8 @@
 namespace sngnn2d {
 namespace {
 
-const std::filesystem::path kModel = std::filesystem::path(SNGNN2D_SOURCE_DIR) / "models" / "sngnn2d.model";
+const std::filesystem::path kModel =
+    std::filesystem::path(SNGNN2D_SOURCE_DIR) / "models" / "sngnn2d.model";
 
 Scene room() {
   Scene s;
@@ -72,7 +73,10 @@ TEST_F(TrainedModel, TheMapMirrorsWithTheScene) {
   s.humans = {{1, 1.0, 1.2, -2.0}, {2, 2.0, 0.5, 1.0}};
   s.interactions = {{1, 2}};
   Scene m = s;
-  for (auto& h : m.humans) { h.y = -h.y; h.yaw = -h.yaw; }
+  for (auto& h : m.humans) {
+    h.y = -h.y;
+    h.yaw = -h.yaw;
+  }
   for (auto& p : m.room) p.y() = -p.y();
   const MapF a = engine_->infer(s), b = engine_->infer(m);
   // Not exact (the model is learned, not built symmetric), but close: mean absolute difference

@@ -7,8 +7,9 @@
 // sngnn2d::component::sceneFromMsg and validated by checkScene, as the node's scene listener does.
 // Allowed: deserialize() returning false (any Fast CDR exception, caught by the node's type
 // supports, keyed_types.hpp; the generated code let BadParamException through, README.md),
-// InvalidSceneError from sceneFromMsg, a message from checkScene. A bug: any other exception, a sanitizer report, a leak, an allocation beyond -malloc_limit_mb, a hang, or one of
-// these properties failing:
+// InvalidSceneError from sceneFromMsg, a message from checkScene. A bug: any other exception, a
+// sanitizer report, a leak, an allocation beyond -malloc_limit_mb, a hang, or one of these
+// properties failing:
 //  - the two types agree: both deserialize or neither, to the same content, and their
 //    conversions agree (same scene, or the same error);
 //  - serialize(deserialize(bytes)) is a fixed point: deserializing and serializing it again
@@ -213,9 +214,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Received<msg::KeyedScene_> keyed = receive<msg::KeyedScene_>(keyedType(), data, size);
   Received<msg::Scene_> plain = receive<msg::Scene_>(sceneType(), data, size);
   if (!keyed.sample) note("deserialize: false");
-  SNGNN2D_FUZZ_CHECK(
-      keyed.sample.has_value() == plain.sample.has_value(),
-      "KeyedScene_ and Scene_ (one layout) disagree on whether the bytes are one");
+  SNGNN2D_FUZZ_CHECK(keyed.sample.has_value() == plain.sample.has_value(),
+                     "KeyedScene_ and Scene_ (one layout) disagree on whether the bytes are one");
   if (!keyed.sample) return 0;
 
   const Bytes keyed_bytes = checkFixedPoint(keyedType(), *keyed.sample);

@@ -80,10 +80,10 @@ struct DeconvSpec {
 /// What a model file says about itself. Everything the engine needs to run it.
 struct ModelHeader {
   ModelKind kind = ModelKind::Map2D;  ///< a map from the grid, or one score at the room node
-  std::string name = "sngnn2d";  ///< human-readable identity
-  std::string version = "0";     ///< model version string (e.g. a date or training run id)
-  bool trained = false;          ///< false for init-model output: never pretend it is trained
-  std::uint64_t seed = 0;        ///< seed of the initialisation or training run
+  std::string name = "sngnn2d";       ///< human-readable identity
+  std::string version = "0";          ///< model version string (e.g. a date or training run id)
+  bool trained = false;               ///< false for init-model output: never pretend it is trained
+  std::uint64_t seed = 0;             ///< seed of the initialisation or training run
   int graph_schema = kGraphSchemaVersion;
   int num_relations = 0;        ///< must equal the engine's relation count
   int num_bases = 8;            ///< basis matrices per R-GCN layer

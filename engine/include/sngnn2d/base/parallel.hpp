@@ -24,7 +24,8 @@ inline int defaultThreadCount() {
 template <typename F>
 void parallelFor(int threads, std::size_t tasks, F&& f) {
   if (tasks == 0) return;
-  threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), tasks));
+  threads = static_cast<int>(
+      std::min<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), tasks));
   if (threads == 1) {
     for (std::size_t i = 0; i < tasks; ++i) f(0, i);
     return;
