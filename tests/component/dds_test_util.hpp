@@ -294,4 +294,28 @@ inline std::shared_ptr<comp::Logger> testLogger() {
   return std::make_shared<comp::Logger>(comp::LogLevel::Warning);
 }
 
+/// A node (Component) in its own participant and a CostMapClient in another, on `domain`.
+struct NodeClientRig {
+  NodeClientRig(int domain, comp::ComponentConfig config, comp::CostMapClientOptions options,
+                std::shared_ptr<const Engine> engine = testEngine(),
+                comp::CostMapClient::Callback on_map = nullptr)
+      : node_participant(testParticipant(domain)),
+        node(*node_participant, std::move(config), std::move(engine), testLogger()),
+        app_participant(testParticipant(domain)),
+        client(*app_participant, std::move(options), std::move(on_map)) {}
+
+  /// Both directions matched on both sides.
+  bool matched() {
+    return client.waitForNode(10s) && waitUntil([&] {
+             const auto s = node.status();
+             return s.matched_scene_writers > 0 && s.matched_map_readers > 0;
+           });
+  }
+
+  comp::ParticipantPtr node_participant;
+  comp::Component node;
+  comp::ParticipantPtr app_participant;
+  comp::CostMapClient client;
+};
+
 }  // namespace sngnn2d::test

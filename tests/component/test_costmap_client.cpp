@@ -16,27 +16,13 @@ namespace {
 constexpr int kDomainBase = 81;
 
 // A node in its own participant and a client in another.
-struct ClientRig {
+struct ClientRig : NodeClientRig {
   explicit ClientRig(int domain, comp::CostMapClientOptions options = {},
                      comp::ComponentConfig config = testConfig(),
                      std::shared_ptr<const Engine> engine = testEngine(),
                      comp::CostMapClient::Callback callback = nullptr)
-      : node_participant(testParticipant(domain)),
-        node(*node_participant, std::move(config), std::move(engine), testLogger()),
-        app_participant(testParticipant(domain)),
-        client(*app_participant, std::move(options), std::move(callback)) {}
-
-  bool matched() {
-    return client.waitForNode(10s) && waitUntil([&] {
-             const auto s = node.status();
-             return s.matched_scene_writers > 0 && s.matched_map_readers > 0;
-           });
-  }
-
-  comp::ParticipantPtr node_participant;
-  comp::Component node;
-  comp::ParticipantPtr app_participant;
-  comp::CostMapClient client;
+      : NodeClientRig(domain, std::move(config), std::move(options), std::move(engine),
+                      std::move(callback)) {}
 };
 
 comp::CostMapClientOptions options(const std::string& robot) {

@@ -15,27 +15,12 @@ using Reply = comp::CostMapReply;
 constexpr int kDomainBase = 41;
 
 // A node in its own participant plus a CostMapClient in another participant.
-struct Rig {
+struct Rig : NodeClientRig {
   explicit Rig(int domain, comp::ComponentConfig config = testConfig(),
                comp::CostMapClientOptions options = clientOptions("robot_a"),
                comp::CostMapClient::Callback on_map = nullptr)
-      : node_participant(testParticipant(domain)),
-        node(*node_participant, std::move(config), testEngine(), testLogger()),
-        app_participant(testParticipant(domain)),
-        client(*app_participant, std::move(options), std::move(on_map)) {}
-
-  // Both directions matched on both sides.
-  bool matched() {
-    return client.waitForNode(10s) && waitUntil([&] {
-             const auto s = node.status();
-             return s.matched_scene_writers > 0 && s.matched_map_readers > 0;
-           });
-  }
-
-  comp::ParticipantPtr node_participant;
-  comp::Component node;
-  comp::ParticipantPtr app_participant;
-  comp::CostMapClient client;
+      : NodeClientRig(domain, std::move(config), std::move(options), testEngine(),
+                      std::move(on_map)) {}
 };
 
 // A client taking every robot's maps (a fleet driven from the test, scenes sent with publish()).
