@@ -43,6 +43,7 @@ endfunction()
 # The tests of each part that is built (SNGNN2D_BUILD_<PART>); a part that is off takes its tests
 # with it.
 add_subdirectory(engine)
+add_subdirectory(idl)  # .msg and IDL agree; idl/README.md's idlc commands work as written
 foreach(part ADAPTERS TRAINING SIM COMPONENT)
   if(SNGNN2D_BUILD_${part})
     string(TOLOWER ${part} dir)
