@@ -157,6 +157,11 @@ void Component::Impl::stop() {
     status_topic_.reset();
     subscriber_.reset();
     publisher_.reset();
+    {
+      std::lock_guard lock(match_mutex_);  // no entity left, nothing matched
+      scene_writer_matches_.clear();
+      map_reader_matches_.clear();
+    }
     logger_->info("component '" + config_.node_name + "' stopped");
   });
 }

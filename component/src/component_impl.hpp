@@ -54,6 +54,8 @@ struct Component::Impl {
     ReaderPtr reader;
     WriterPtr grid_writer;
     WriterPtr raw_writer;
+    // Whether a scene with another non-empty robot_id than `ns` was logged (once per namespace).
+    std::atomic<bool> robot_id_mismatch_logged{false};
   };
 
   // Listener of a scene reader: takes every sample, converts, validates and queues it. Never
@@ -80,7 +82,7 @@ struct Component::Impl {
     void on_subscription_matched(dds::DataReader* reader,
                                  const dds::SubscriptionMatchedStatus& status) override {
       try {
-        impl_.matched_scene_writers_ += status.current_count_change;
+        impl_.onMatched(impl_.scene_writer_matches_, reader, status.current_count);
         impl_.logger_->info("scene reader on '" + reader->get_topicdescription()->get_name() +
                             "': " + std::to_string(status.current_count) + " writer(s) matched");
       } catch (...) {
@@ -108,7 +110,7 @@ struct Component::Impl {
     void on_publication_matched(dds::DataWriter* writer,
                                 const dds::PublicationMatchedStatus& status) override {
       try {
-        if (map_writer_) impl_.matched_map_readers_ += status.current_count_change;
+        if (map_writer_) impl_.onMatched(impl_.map_reader_matches_, writer, status.current_count);
         impl_.logger_->info("writer on '" + writer->get_topic()->get_name() +
                             "': " + std::to_string(status.current_count) + " reader(s) matched");
       } catch (...) {
@@ -165,6 +167,9 @@ struct Component::Impl {
   void onScene(const SceneMsg& sample, const std::string& ns);
   void reject(const std::string& robot, const std::string& error);
   void onIncompatible(const std::string& who, const std::string& topic, dds::QosPolicyId_t id);
+  // A matched-status event: `entity` now matches `current_count` remote endpoints.
+  void onMatched(std::unordered_map<const void*, std::int32_t>& matches, const void* entity,
+                 std::int32_t current_count);
 
   // --- worker side (component_worker.cpp) -----------------------------------------------------
 
@@ -218,8 +223,11 @@ struct Component::Impl {
   std::atomic<std::uint64_t> rejected_invalid_{0};
   std::atomic<std::uint64_t> write_failed_{0};
   std::atomic<std::uint32_t> incompatible_qos_{0};
-  std::atomic<int> matched_scene_writers_{0};
-  std::atomic<int> matched_map_readers_{0};
+  // current_count of the latest matched-status event of each scene reader / map writer (keyed by
+  // the entity): Status reports their sums, what is matched now (guarded by match_mutex_).
+  mutable std::mutex match_mutex_;
+  std::unordered_map<const void*, std::int32_t> scene_writer_matches_;
+  std::unordered_map<const void*, std::int32_t> map_reader_matches_;
   mutable std::mutex error_mutex_;
   std::string last_error_;
   std::string last_error_robot_;

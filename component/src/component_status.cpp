@@ -1,5 +1,7 @@
 // Component: the counters (status()) and the Status topic (every status_period_s and on request,
-// after a rejection or an incompatible-QoS event).
+// after a rejection or an incompatible-QoS event). Matched writers and readers are the
+// current_count of each entity's latest matched-status event, summed: what is matched now, not a
+// running total of changes.
 #include "component_impl.hpp"
 
 namespace sngnn2d::component {
@@ -61,6 +63,12 @@ void Component::Impl::publishStatus() {
   status_writer_->write(&m);
 }
 
+void Component::Impl::onMatched(std::unordered_map<const void*, std::int32_t>& matches,
+                                const void* entity, std::int32_t current_count) {
+  std::lock_guard lock(match_mutex_);
+  matches[entity] = std::max<std::int32_t>(0, current_count);
+}
+
 StatusSnapshot Component::Impl::snapshot() const {
   StatusSnapshot s;
   s.received = received_;
@@ -75,8 +83,16 @@ StatusSnapshot Component::Impl::snapshot() const {
   }
   s.robots = static_cast<std::uint32_t>(queue_.robots());
   s.incompatible_qos = incompatible_qos_;
-  s.matched_scene_writers = static_cast<std::uint32_t>(std::max(0, matched_scene_writers_.load()));
-  s.matched_map_readers = static_cast<std::uint32_t>(std::max(0, matched_map_readers_.load()));
+  {
+    const auto sum = [](const std::unordered_map<const void*, std::int32_t>& matches) {
+      std::uint32_t n = 0;
+      for (const auto& [entity, count] : matches) n += static_cast<std::uint32_t>(count);
+      return n;
+    };
+    std::lock_guard lock(match_mutex_);
+    s.matched_scene_writers = sum(scene_writer_matches_);
+    s.matched_map_readers = sum(map_reader_matches_);
+  }
   s.latency_p50_us = latency_.quantile(0.5);
   s.latency_p90_us = latency_.quantile(0.9);
   s.latency_p99_us = latency_.quantile(0.99);

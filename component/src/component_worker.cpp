@@ -14,7 +14,19 @@ template <typename SceneMsg>
 void Component::Impl::onScene(const SceneMsg& sample, const std::string& ns) {
   const auto received = SteadyClock::now();
   ++received_;
-  std::string robot = ns.empty() ? sample.robot_id().to_string() : ns;
+  // On rt/<ns>/scene the namespace names the robot: robot_id is ignored. An empty one is what a
+  // ROS 2 writer sends; another robot's id there is likely a misconfiguration, said once per
+  // namespace (the scene is still answered as the namespace's robot).
+  const std::string robot_id = sample.robot_id().to_string();
+  const std::string robot = ns.empty() ? robot_id : ns;
+  if (!ns.empty() && !robot_id.empty() && robot_id != ns) {
+    if (auto it = ros2_by_id_.find(ns);
+        it != ros2_by_id_.end() && !it->second->robot_id_mismatch_logged.exchange(true)) {
+      logger_->warning("scene on the topic of ROS 2 namespace '" + ns + "' has robot_id '" +
+                       robot_id +
+                       "': ignored, the namespace names the robot (said once per namespace)");
+    }
+  }
   try {
     if (robot.empty()) throw InvalidSceneError("onScene: robot_id is empty");
     Job job{sceneFromMsg(sample, config_.limits), received};

@@ -29,11 +29,26 @@ constexpr const char* kCycloneConfig =
     "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
     "</Domain></CycloneDDS>";
 
+// The same, with key hashes in what it sends (Internal/GenerateKeyhash). Fast DDS 2.9 drops the
+// key-only payload (28 bytes) of Cyclone's endpoint and participant disposals ("Ignoring
+// Serialized Payload for too large key-only data"): without a key hash it never sees a deleted
+// Cyclone reader or writer go (while its participant lives) and a deleted participant only when
+// its lease ends (docs/component.md, "Vanished peers").
+constexpr const char* kCycloneKeyhashConfig =
+    "<CycloneDDS><Domain id=\"any\"><General>"
+    "<Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+    "<AllowMulticast>false</AllowMulticast></General>"
+    "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    "<MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>"
+    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+    "<Internal><GenerateKeyhash>true</GenerateKeyhash></Internal>"
+    "</Domain></CycloneDDS>";
+
 // A Cyclone participant on its own domain entity; deleting the domain deletes everything in it.
 class CycloneParticipant {
  public:
-  explicit CycloneParticipant(int domain) {
-    domain_ = dds_create_domain(static_cast<dds_domainid_t>(domain), kCycloneConfig);
+  explicit CycloneParticipant(int domain, const char* config = kCycloneConfig) {
+    domain_ = dds_create_domain(static_cast<dds_domainid_t>(domain), config);
     participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
   }
   ~CycloneParticipant() {
@@ -158,6 +173,69 @@ TEST(CrossVendor, CycloneReadsOccupancyGridAndCostMap) {
   node.signal(SIGTERM);
   EXPECT_EQ(node.wait(), 0) << node.output();
   std::filesystem::remove(yaml);
+}
+
+// --- Vanished peers: the node's Status counts current matches only -----------------------------
+// A Cyclone peer that sends key hashes (kCycloneKeyhashConfig): its deleted reader, and its
+// deleted participant, leave the node's matched_map_readers within 3 s (measured: a few ms).
+
+namespace vanish {
+
+constexpr int kDomain = kDomainBase + 5;  // 76, 77: away from the tests above
+
+// How long after `vanish()` the node's matched_map_readers is back to `before` (nullopt: not
+// within `limit`).
+std::optional<std::chrono::milliseconds> timeUntilMapReadersAre(const comp::Component& node,
+                                                                std::uint32_t before,
+                                                                const std::function<void()>& vanish,
+                                                                std::chrono::milliseconds limit) {
+  const auto t0 = std::chrono::steady_clock::now();
+  vanish();
+  if (!waitUntil([&] { return node.status().matched_map_readers == before; }, limit)) {
+    return std::nullopt;
+  }
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() -
+                                                               t0);
+}
+
+}  // namespace vanish
+
+TEST(CrossVendor, DeletedCycloneReaderLeavesTheNodesMatchedCountAtOnce) {
+  auto node_participant = testParticipant(vanish::kDomain);
+  comp::Component node(*node_participant, testConfig(), testEngine(), testLogger());
+  CycloneParticipant cyclone(vanish::kDomain, kCycloneKeyhashConfig);
+  ASSERT_TRUE(cyclone.ok()) << "Cyclone DDS could not create its participant";
+  const std::uint32_t before = node.status().matched_map_readers;
+  const dds_entity_t maps =
+      cyclone.reader(&sngnn2d_msgs_msg_dds__KeyedCostMap__desc, "sngnn2d/costmap", false);
+  ASSERT_GT(maps, 0);
+  ASSERT_TRUE(cycloneMatched(maps));
+  ASSERT_TRUE(waitUntil([&] { return node.status().matched_map_readers == before + 1; }))
+      << "the node never counted Cyclone's reader";
+  const auto took = vanish::timeUntilMapReadersAre(
+      node, before, [&] { ASSERT_EQ(dds_delete(maps), DDS_RETCODE_OK); }, 3s);
+  ASSERT_TRUE(took.has_value()) << "a deleted Cyclone reader is still counted after 3 s";
+  std::cout << "deleted Cyclone reader left matched_map_readers after " << took->count() << " ms\n";
+}
+
+TEST(CrossVendor, DeletedCycloneParticipantLeavesTheNodesMatchedCountAtOnce) {
+  auto node_participant = testParticipant(vanish::kDomain + 1);
+  comp::Component node(*node_participant, testConfig(), testEngine(), testLogger());
+  const std::uint32_t before = node.status().matched_map_readers;
+  auto cyclone = std::make_unique<CycloneParticipant>(vanish::kDomain + 1, kCycloneKeyhashConfig);
+  ASSERT_TRUE(cyclone->ok()) << "Cyclone DDS could not create its participant";
+  const dds_entity_t maps =
+      cyclone->reader(&sngnn2d_msgs_msg_dds__KeyedCostMap__desc, "sngnn2d/costmap", false);
+  ASSERT_GT(maps, 0);
+  ASSERT_TRUE(cycloneMatched(maps));
+  ASSERT_TRUE(waitUntil([&] { return node.status().matched_map_readers == before + 1; }))
+      << "the node never counted Cyclone's reader";
+  const auto took = vanish::timeUntilMapReadersAre(
+      node, before, [&] { cyclone.reset(); }, 3s);
+  ASSERT_TRUE(took.has_value())
+      << "a deleted Cyclone participant's reader is still counted after 3 s";
+  std::cout << "deleted Cyclone participant left matched_map_readers after " << took->count()
+            << " ms\n";
 }
 
 }  // namespace
