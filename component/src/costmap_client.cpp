@@ -28,6 +28,8 @@ constexpr const char* kWhere = "CostMapClient";
 
 // Maps kept per robot for waitFor(): enough for a few answers arriving out of order.
 constexpr std::size_t kRecentMaps = 8;
+/// DDS samples remembered per robot to drop a second delivery of the same sample.
+constexpr std::size_t kRecentSamples = 64;
 
 // RTPS serial number order (RFC 1982 style, 32 bits): a is b or within 2^31 after it.
 bool atOrAfter(std::uint32_t a, std::uint32_t b) {
@@ -116,7 +118,7 @@ struct CostMapClient::Impl : public dds::DataWriterListener, public dds::DataRea
       msg::KeyedCostMap_ m;
       dds::SampleInfo info;
       while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
-        if (info.valid_data) onMap(std::move(m), info.publication_handle);
+        if (info.valid_data) onMap(std::move(m), info.publication_handle, info.sample_identity);
         m = msg::KeyedCostMap_();
       }
     } catch (...) {
@@ -124,9 +126,26 @@ struct CostMapClient::Impl : public dds::DataWriterListener, public dds::DataRea
     }
   }
 
-  void onMap(msg::KeyedCostMap_&& m, const dds::InstanceHandle_t& writer_handle) {
+  void onMap(msg::KeyedCostMap_&& m, const dds::InstanceHandle_t& writer_handle,
+             const eprosima::fastrtps::rtps::SampleIdentity& sample) {
     std::string robot = m.robot_id().to_string();
     if (!options.all_robots && robot != options.robot_id) return;
+    // Exactly once: a DDS sample (writer GUID and its sequence number) handed out a second time
+    // is dropped and counted. Fast DDS 2.9 was seen delivering a window of best-effort samples
+    // twice on a heavily loaded host (shared memory and UDP both enabled); a node that publishes
+    // two maps for one scene makes two samples, so that is never hidden here.
+    {
+      std::lock_guard lock(mutex);
+      auto& seen = samples[robot];
+      for (const auto& id : seen) {
+        if (id == sample) {
+          ++duplicates;
+          return;
+        }
+      }
+      if (seen.size() == kRecentSamples) seen.pop_front();
+      seen.push_back(sample);
+    }
     CostMapReply reply;
     try {
       reply.cost = costFromMsg(m);
@@ -256,12 +275,15 @@ struct CostMapClient::Impl : public dds::DataWriterListener, public dds::DataRea
   std::atomic<int> matched_writers{0};
   std::atomic<std::uint32_t> sequence{0};
   std::atomic<std::uint64_t> malformed{0};
+  std::atomic<std::uint64_t> duplicates{0};
   std::mutex request_mutex;
 
   mutable std::mutex mutex;
   mutable std::condition_variable arrived;
   std::unordered_map<std::string, std::deque<Entry>> maps;  // the last kRecentMaps per robot
   std::uint64_t arrivals = 0;                               // maps taken (received())
+  // The last kRecentSamples DDS samples per robot (duplicate deliveries are dropped).
+  std::unordered_map<std::string, std::deque<eprosima::fastrtps::rtps::SampleIdentity>> samples;
 };
 
 CostMapClient::CostMapClient(dds::DomainParticipant& participant, CostMapClientOptions options,
@@ -333,6 +355,10 @@ std::uint64_t CostMapClient::received() const {
 
 std::uint64_t CostMapClient::malformed() const {
   return impl_->malformed;
+}
+
+std::uint64_t CostMapClient::duplicates() const {
+  return impl_->duplicates;
 }
 
 const CostMapClientOptions& CostMapClient::options() const {

@@ -648,6 +648,7 @@ struct Run {
   std::string node_output, node_log, node_tail;
   // maps
   std::uint64_t maps = 0;
+  std::uint64_t transport_duplicates = 0;  // second deliveries of one DDS sample (client drops)
   MapAnomalies anomalies;
   std::vector<double> lat, lat2;  // all, second half [us]
   // memory
@@ -853,6 +854,7 @@ int report(const Options& o, const Run& run, const Verdict& verdict) {
                         {"status_samples", run.status_samples}};
   }
   j["maps"] = {{"received", run.maps},
+               {"transport_duplicates_dropped", run.transport_duplicates},
                {"anomalies",
                 {{"unknown_robot", run.anomalies.unknown_robot},
                  {"unknown_sequence", run.anomalies.unknown_sequence},
@@ -918,7 +920,7 @@ int report(const Options& o, const Run& run, const Verdict& verdict) {
     r << "node status   : none after the last scene\n";
   }
   r << "maps received : " << run.maps << ", not matching a scene sent: " << run.anomalies.total()
-    << "\n"
+    << "; DDS samples delivered twice (dropped by the client): " << run.transport_duplicates << "\n"
     << "latency       : stamp -> map arrival p50 " << ms(soak::quantile(run.lat, 0.5)) << ", p90 "
     << ms(soak::quantile(run.lat, 0.9)) << ", p99 " << ms(soak::quantile(run.lat, 0.99)) << ", max "
     << ms(soak::quantile(run.lat, 1.0)) << " (" << run.lat.size() << " maps); second half p50 "
@@ -1039,6 +1041,7 @@ int main(int argc, char** argv) {
   }
   run.status_samples = endpoints->status_listener.count();
   const std::uint64_t malformed = endpoints->client->malformed();
+  run.transport_duplicates = endpoints->client->duplicates();
   endpoints->stop();  // no callback runs while we report
 
   // Figures, promises, report.

@@ -141,6 +141,9 @@ class CostMapClient {
   /// Maps of those robots dropped because they are not kMapSize x kMapSize (not counted in
   /// received(), never handed out): a foreign or damaged writer on the topic.
   std::uint64_t malformed() const;
+  /// Second deliveries of a DDS sample already taken (same writer, same DDS sequence number),
+  /// dropped: the client hands every map out once. Not counted in received().
+  std::uint64_t duplicates() const;
 
   const CostMapClientOptions& options() const;
 
