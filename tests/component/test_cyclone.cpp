@@ -8,6 +8,8 @@
 #include <dds/dds.h>
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "dds_test_util.hpp"
 #include "matrix_compare.hpp"
 #include "nav_msgs_cyclone.h"
@@ -20,35 +22,29 @@ namespace {
 
 constexpr int kDomainBase = 71;
 
-constexpr const char* kCycloneConfig =
-    "<CycloneDDS><Domain id=\"any\"><General>"
-    "<Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General>"
-    "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
-    "<MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>"
-    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
-    "</Domain></CycloneDDS>";
-
-// The same, with key hashes in what it sends (Internal/GenerateKeyhash). Fast DDS 2.9 drops the
+// Cyclone on loopback only: 127.0.0.1, no multicast, unicast discovery to itself. With
+// `keyhash`, key hashes in what it sends (Internal/GenerateKeyhash). Fast DDS 2.9 drops the
 // key-only payload (28 bytes) of Cyclone's endpoint and participant disposals ("Ignoring
 // Serialized Payload for too large key-only data"): without a key hash it never sees a deleted
 // Cyclone reader or writer go (while its participant lives) and a deleted participant only when
 // its lease ends (docs/component.md, "Vanished peers").
-constexpr const char* kCycloneKeyhashConfig =
-    "<CycloneDDS><Domain id=\"any\"><General>"
-    "<Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General>"
-    "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
-    "<MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>"
-    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
-    "<Internal><GenerateKeyhash>true</GenerateKeyhash></Internal>"
-    "</Domain></CycloneDDS>";
+std::string cycloneConfig(bool keyhash = false) {
+  return std::string(
+             "<CycloneDDS><Domain id=\"any\"><General>"
+             "<Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+             "<AllowMulticast>false</AllowMulticast></General>"
+             "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+             "<MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>"
+             "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>") +
+         (keyhash ? "<Internal><GenerateKeyhash>true</GenerateKeyhash></Internal>" : "") +
+         "</Domain></CycloneDDS>";
+}
 
 // A Cyclone participant on its own domain entity; deleting the domain deletes everything in it.
 class CycloneParticipant {
  public:
-  explicit CycloneParticipant(int domain, const char* config = kCycloneConfig) {
-    domain_ = dds_create_domain(static_cast<dds_domainid_t>(domain), config);
+  explicit CycloneParticipant(int domain, const std::string& config = cycloneConfig()) {
+    domain_ = dds_create_domain(static_cast<dds_domainid_t>(domain), config.c_str());
     participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
   }
   ~CycloneParticipant() {
@@ -176,7 +172,7 @@ TEST(CrossVendor, CycloneReadsOccupancyGridAndCostMap) {
 }
 
 // --- Vanished peers: the node's Status counts current matches only -----------------------------
-// A Cyclone peer that sends key hashes (kCycloneKeyhashConfig): its deleted reader, and its
+// A Cyclone peer that sends key hashes (cycloneConfig(true)): its deleted reader, and its
 // deleted participant, leave the node's matched_map_readers within 3 s (measured: a few ms).
 
 namespace vanish {
@@ -203,7 +199,7 @@ std::optional<std::chrono::milliseconds> timeUntilMapReadersAre(const comp::Comp
 TEST(CrossVendor, DeletedCycloneReaderLeavesTheNodesMatchedCountAtOnce) {
   auto node_participant = testParticipant(vanish::kDomain);
   comp::Component node(*node_participant, testConfig(), testEngine(), testLogger());
-  CycloneParticipant cyclone(vanish::kDomain, kCycloneKeyhashConfig);
+  CycloneParticipant cyclone(vanish::kDomain, cycloneConfig(true));
   ASSERT_TRUE(cyclone.ok()) << "Cyclone DDS could not create its participant";
   const std::uint32_t before = node.status().matched_map_readers;
   const dds_entity_t maps =
@@ -222,7 +218,7 @@ TEST(CrossVendor, DeletedCycloneParticipantLeavesTheNodesMatchedCountAtOnce) {
   auto node_participant = testParticipant(vanish::kDomain + 1);
   comp::Component node(*node_participant, testConfig(), testEngine(), testLogger());
   const std::uint32_t before = node.status().matched_map_readers;
-  auto cyclone = std::make_unique<CycloneParticipant>(vanish::kDomain + 1, kCycloneKeyhashConfig);
+  auto cyclone = std::make_unique<CycloneParticipant>(vanish::kDomain + 1, cycloneConfig(true));
   ASSERT_TRUE(cyclone->ok()) << "Cyclone DDS could not create its participant";
   const dds_entity_t maps =
       cyclone->reader(&sngnn2d_msgs_msg_dds__KeyedCostMap__desc, "sngnn2d/costmap", false);
