@@ -7,8 +7,9 @@
 #
 #   asan  AddressSanitizer + LeakSanitizer + UndefinedBehaviorSanitizer, the whole suite, in
 #         ${SNGNN2D_ASAN_BUILD_DIR:-build-asan}
-#   tsan  ThreadSanitizer, the component's tests (queue, workers, listeners, real participants on
-#         loopback, the node as a process), in ${SNGNN2D_TSAN_BUILD_DIR:-build-tsan}
+#   tsan  ThreadSanitizer, the component's tests (queue, workers, listeners, the CostMapClient,
+#         real participants on loopback, the node as a process), in
+#         ${SNGNN2D_TSAN_BUILD_DIR:-build-tsan}; only the targets those tests run are built
 #
 # Fast DDS 2.9 itself deletes an RTPSReader member through a base of another size, so its tests
 # run with new_delete_type_mismatch=0 (tests/component/CMakeLists.txt); every other check stays on.
@@ -26,15 +27,23 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_retu
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=$root/tests/sanitizers/tsan.supp"
 
-configure_and_build() {  # <build dir> <cmake args...>
+configure_and_build() {  # <build dir> <cmake args...> [-- <targets...>]
   local build="$1"; shift
+  local args=() targets=()
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do args+=("$1"); shift; done
+  [ $# -gt 0 ] && shift && targets=("$@")
+  set -- "${args[@]}"
   mkdir -p "$build"
   # Warnings are errors in the normal build (scripts/test.sh); with sanitizers GCC 12 reports
   # false maybe-uninitialized and array-bounds warnings inside libstdc++ (<regex>, std::string).
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSNGNN2D_WERROR=OFF \
         -DSNGNN2D_BUILD_BENCHMARKS=OFF "$@" > "$build/configure.log" 2>&1 || {
     cat "$build/configure.log"; exit 1; }
-  cmake --build "$build" -j"$jobs"
+  if [ ${#targets[@]} -gt 0 ]; then
+    cmake --build "$build" -j"$jobs" --target "${targets[@]}"
+  else
+    cmake --build "$build" -j"$jobs"
+  fi
 }
 
 for mode in "${modes[@]}"; do
@@ -45,16 +54,24 @@ for mode in "${modes[@]}"; do
       echo "sanitize: AddressSanitizer + UBSan, whole suite, in $build"
       configure_and_build "$build" -DSNGNN2D_SANITIZE=address,undefined
       # The packaging and lint tests check files, not memory: the normal suite runs them once.
-      (cd "$build" && ctest --output-on-failure -j"$jobs" --timeout 1200 -LE '^(install|package|lint)$')
+      # TrainAll runs scripts/train-all.sh (the shell around the same library calls that
+      # TrainingPipeline makes under ASan here): 113 s under ASan, so it runs in the normal suite.
+      (cd "$build" && ctest --output-on-failure -j"$jobs" --timeout 1200 \
+         -LE '^(install|package|lint)$' -E '^TrainAll\.')
       ;;
     tsan)
       build="${SNGNN2D_TSAN_BUILD_DIR:-$root/build-tsan}"
       echo "sanitize: ThreadSanitizer, component tests, in $build"
-      # Only what the component's tests need: the engine, the adapters and the component.
+      # Only what the selected tests run: the component's threaded tests (queue, configuration,
+      # messages, loopback, the client, the node and the examples as processes, faults, soak),
+      # not the engine's and adapters' single-threaded units.
       configure_and_build "$build" -DSNGNN2D_SANITIZE=thread -DSNGNN2D_BUILD_TRAINING=OFF \
-        -DSNGNN2D_BUILD_SIM=OFF -DSNGNN2D_BUILD_TOOLS=OFF
+        -DSNGNN2D_BUILD_SIM=OFF -DSNGNN2D_BUILD_TOOLS=OFF -- \
+        test_component_units test_component_loopback test_component_costmap_client \
+        test_component_node test_component_faults soak_node \
+        sngnn2d_node scene_player costmap_viewer embed_component
       (cd "$build" && ctest --output-on-failure -j"$jobs" --timeout 1200 \
-         -R '^(component_|LatestQueue|Config|Messages|Loopback|Node|Faults|Cyclone|Examples|soak)')
+         -R '^(component_|LatestQueue|Config|Messages|Loopback|CostMapClient|Node|Faults|Examples|soak)')
       ;;
     *)
       echo "sanitize: unknown mode '$mode' (asan or tsan)" >&2
