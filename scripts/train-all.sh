@@ -3,11 +3,18 @@
 #   SocNav1 -> SNGNN-1D -> generated scenes -> bootstrapped 73x73 maps -> SNGNN-2D -> metrics
 #
 #   scripts/train-all.sh [--quick] [--work DIR] [--install] [--max-minutes-2d M]
+#                        [--dynamic | --dynamic-only] [--model-1d FILE] [--threads N]
 #
 #   --quick        smoke size (a few hundred scenes, a few epochs; about a minute)
 #   --work DIR     where runs and data go (default: work/ in the repository, git-ignored)
 #   --install      copy the trained models to models/ (sngnn1d.model, sngnn2d.model)
 #   --max-minutes-2d M   stop SNGNN-2D training after the epoch that passes M minutes
+#   --dynamic      then step 6, the dynamic set of issue 14 (docs/dynamics.md): 12000 scenes with
+#                  moving people (seed 2025), split by line 10000 / 1000 / 1000, labelled by the
+#                  dynamic teacher (bootstrap --dynamic) from the SNGNN-1D of step 1
+#   --dynamic-only step 1 (or --model-1d) and step 6 only
+#   --model-1d FILE  use this SNGNN-1D instead of training one in step 1
+#   --threads N    worker threads of the bootstrap steps (default: all cores)
 #
 # Every step is resumable: run the same command again after an interruption and finished
 # steps are skipped, the bootstrap resumes at its last shard, training at its last epoch.
@@ -17,19 +24,33 @@
 # scenes were left out", reported on stderr) counts as done.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-quick=0; install=0; work="$root/work"; max2d=0
+quick=0; install=0; work="$root/work"; max2d=0; dynamic=0; static=1; model1d=""; threads=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) quick=1 ;;
     --install) install=1 ;;
     --work) work="$2"; shift ;;
     --max-minutes-2d) max2d="$2"; shift ;;
+    --dynamic) dynamic=1 ;;
+    --dynamic-only) dynamic=1; static=0 ;;
+    --model-1d) model1d="$2"; shift ;;
+    --threads) threads=(--threads "$2"); shift ;;
     *) echo "train-all: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
 done
+if [ -n "$model1d" ] && [ ! -f "$model1d" ]; then
+  echo "train-all: --model-1d $model1d: no such file" >&2
+  exit 2
+fi
+if [ $static -eq 0 ] && [ $install -eq 1 ]; then
+  echo "train-all: --install needs the static steps (not with --dynamic-only)" >&2
+  exit 2
+fi
 data="${SNGNN2D_SOCNAV1_DIR:-$root/../shared/data/socnav1}"
-if [ ! -f "$data/train.jsonl" ] || [ ! -f "$data/dev.jsonl" ]; then
+needs_socnav1=$static
+if [ -z "$model1d" ]; then needs_socnav1=1; fi
+if [ $needs_socnav1 -eq 1 ] && { [ ! -f "$data/train.jsonl" ] || [ ! -f "$data/dev.jsonl" ]; }; then
   echo "train-all: SocNav1 not found in $data (train.jsonl, dev.jsonl); see scripts/fetch-socnav1.sh" >&2
   exit 2
 fi
@@ -39,38 +60,51 @@ if [ ! -x "$tool" ]; then bash "$root/scripts/build.sh"; fi
 if [ $quick -eq 1 ]; then
   n_train=240; n_dev=40; n_test=40; e1=3; e2=2; limit1=(--limit 400); b2=(--batch 8)
   w1=(--hidden-widths 16,16,16); w2=(--hidden-widths 12,12,12 --out-channels 6 --deconv-channels 6)
+  d_train=60; d_dev=20; d_test=20
 else
   n_train=31191; n_dev=2970; n_test=2970; e1=60; e2=50; limit1=(); b2=(--batch 32 --lr 1.5e-3 --patience 8)
   w1=(); w2=()
+  d_train=10000; d_dev=1000; d_test=1000
 fi
 mkdir -p "$work/1d" "$work/2d"
 seed=2024
 # Runs a sngnn2d command; its exit status 1 (some inputs left out, the rest done) is success.
 done_or_some_skipped() { "$@" || [ $? -eq 1 ]; }
 
-echo "== 1. SNGNN-1D on SocNav1"
-if [ ! -f "$work/1d/done.json" ]; then
+# Splits scene file $1 by line into $2/train.jsonl, dev.jsonl, test.jsonl of $3, $4, $5 lines.
+split_scenes() {
+  head -n "$3" "$1" > "$2/train.jsonl"
+  sed -n "$(($3 + 1)),$(($3 + $4))p" "$1" > "$2/dev.jsonl"
+  tail -n "$5" "$1" > "$2/test.jsonl"
+}
+
+if [ -n "$model1d" ]; then
+  echo "== 1. SNGNN-1D: $model1d (--model-1d)"
+else
+  model1d="$work/1d/best.model"
+  echo "== 1. SNGNN-1D on SocNav1"
+fi
+if [ "$model1d" = "$work/1d/best.model" ] && [ ! -f "$work/1d/done.json" ]; then
   done_or_some_skipped "$tool" train-1d --train "$data/train.jsonl" --dev "$data/dev.jsonl" \
     --out "$work/1d" --epochs $e1 --patience 12 --seed 1 "${limit1[@]}" "${w1[@]}" \
     > "$work/1d/done.json.tmp" || exit 1
   mv "$work/1d/done.json.tmp" "$work/1d/done.json"
 fi
-cat "$work/1d/done.json"
+if [ "$model1d" = "$work/1d/best.model" ]; then cat "$work/1d/done.json"; fi
 
+if [ $static -eq 1 ]; then
 echo "== 2. scenes drawn as SocNav1 drew them"
 total=$((n_train + n_dev + n_test))
 if [ ! -f "$work/scenes/test.jsonl" ]; then
   mkdir -p "$work/scenes"
   "$tool" generate --count $total --seed $seed --room-style socnav1 --out "$work/scenes/all.jsonl" \
     || exit 1
-  head -n $n_train "$work/scenes/all.jsonl" > "$work/scenes/train.jsonl"
-  sed -n "$((n_train + 1)),$((n_train + n_dev))p" "$work/scenes/all.jsonl" > "$work/scenes/dev.jsonl"
-  tail -n $n_test "$work/scenes/all.jsonl" > "$work/scenes/test.jsonl"
+  split_scenes "$work/scenes/all.jsonl" "$work/scenes" $n_train $n_dev $n_test
 fi
 
 echo "== 3. bootstrap: 73x73 maps sampled from SNGNN-1D"
 for split in train dev test; do
-  done_or_some_skipped "$tool" bootstrap --model "$work/1d/best.model" \
+  done_or_some_skipped "$tool" bootstrap --model "$model1d" "${threads[@]}" \
     --scenes "$work/scenes/$split.jsonl" --out "$work/bootstrap/$split" || exit 1
 done
 
@@ -102,8 +136,31 @@ EOF
 cat "$work/metrics.json"
 
 if [ $install -eq 1 ]; then
-  cp "$work/1d/best.model" "$root/models/sngnn1d.model"
+  [ "$model1d" -ef "$root/models/sngnn1d.model" ] || cp "$model1d" "$root/models/sngnn1d.model"
   cp "$work/2d/best.model" "$root/models/sngnn2d.model"
   cp "$work/metrics.json" "$root/models/metrics.json"
   echo "train-all: models installed in models/"
+fi
+fi  # static steps
+
+if [ $dynamic -eq 1 ]; then
+  echo "== 6. dynamic set (issue 14): moving people, labelled by the dynamic teacher"
+  dyn="$work/dynamic"
+  d_total=$((d_train + d_dev + d_test))
+  if [ ! -f "$dyn/scenes/test.jsonl" ]; then
+    mkdir -p "$dyn/scenes"
+    "$tool" generate --count $d_total --seed 2025 --room-style socnav1 --motion \
+      --out "$dyn/scenes/all.jsonl" || exit 1
+    split_scenes "$dyn/scenes/all.jsonl" "$dyn/scenes" $d_train $d_dev $d_test
+  fi
+  # dev and test first: they are small, and a later step can use them while train still runs.
+  for split in dev test train; do
+    done_or_some_skipped "$tool" bootstrap --model "$model1d" "${threads[@]}" --dynamic \
+      --scenes "$dyn/scenes/$split.jsonl" --out "$dyn/bootstrap/$split" || exit 1
+  done
+  # TODO(issue 14, part 3): train the dynamic student on $dyn/bootstrap/{train,dev} once the
+  # human node features carry vx, vy (a new graph schema version), evaluate it on
+  # $dyn/bootstrap/test next to the rollout baseline and the static model, and install it as
+  # models/sngnn2d-dynamic.model. Until then this step only builds the data.
+  echo "train-all: dynamic set in $dyn/bootstrap/{train,dev,test} (student: not yet, issue 14)"
 fi

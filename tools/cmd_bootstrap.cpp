@@ -3,7 +3,12 @@
 //
 //   sngnn2d bootstrap --model FILE --scenes FILE.jsonl --out DIR [--shard-size N]
 //                     [--threads N] [--batch N]
+//                     [--dynamic [--horizon-times T0,T1,...] [--tau S]
+//                      [--heading-min-speed V] [--wall-margin M]]
 //
+// --dynamic labels each scene with the dynamic teacher (training/teacher.hpp, docs/dynamics.md)
+// instead of its static map; index.json records the teacher settings and a resume must give the
+// same ones.
 // Scene k of the input goes to shard k / shard-size. Shards already in DIR that read back whole
 // (magic, CRC, count) are kept, so a killed run resumes where it stopped; DIR/index.json (format
 // tag "sngnn2d-bootstrap-1", checked on resume) is rewritten after every shard. Progress with an
@@ -33,6 +38,8 @@ struct BootstrapArgs {
   std::size_t shard_size = 256;
   int threads = 0;  // all cores
   int batch = 1024;
+  bool dynamic = false;
+  training::TeacherOptions teacher;
 };
 
 int runBootstrapCommand(const BootstrapArgs& args) {
@@ -55,6 +62,7 @@ int runBootstrapCommand(const BootstrapArgs& args) {
   job.shard_size = args.shard_size;
   job.threads = args.threads;
   job.batch = args.batch;
+  if (args.dynamic) job.teacher = args.teacher;
   auto last_report = std::chrono::steady_clock::now();
   const auto progress = [&](const training::BootstrapProgress& p) {
     using Kind = training::BootstrapProgress::Kind;
@@ -67,17 +75,21 @@ int runBootstrapCommand(const BootstrapArgs& args) {
                now - last_report > std::chrono::seconds(5) || p.done() == p.total) {
       last_report = now;
       const double rate = p.scenesPerSecond(), eta = p.etaSeconds();
+      const double maps_per_s = static_cast<double>(p.maps) / std::max(p.seconds, 1e-9);
       std::cerr << "bootstrap: " << p.done() << "/" << p.total << " scenes, " << rate
-                << " scenes/s (" << rate * kMapCells << " 1D queries/s), ETA "
-                << static_cast<int>(eta / 60) << " min " << static_cast<int>(eta) % 60 << " s\n";
+                << " scenes/s (" << maps_per_s << " sampled maps/s, " << maps_per_s * kMapCells
+                << " 1D queries/s), ETA " << static_cast<int>(eta / 60) << " min "
+                << static_cast<int>(eta) % 60 << " s\n";
     }
   };
   try {
     const training::BootstrapResult r = training::runBootstrap(job, progress);
     std::cout << "sngnn2d bootstrap: " << r.sampled << " scenes sampled in " << r.seconds
               << " s on " << r.threads << " threads ("
-              << static_cast<double>(r.sampled) / std::max(r.seconds, 1e-9) << " maps/s), "
-              << r.resumed << " resumed, " << r.failed << " failed; " << r.index.string() << "\n";
+              << static_cast<double>(r.sampled) / std::max(r.seconds, 1e-9) << " maps/s; " << r.maps
+              << " sampled maps, " << static_cast<double>(r.maps) / std::max(r.seconds, 1e-9)
+              << "/s), " << (job.teacher ? "dynamic teacher, " : "") << r.resumed << " resumed, "
+              << r.failed << " failed; " << r.index.string() << "\n";
     return r.failed == 0 ? kExitOk : kExitSomeFailed;
   } catch (const FileError& e) {
     std::cerr << "sngnn2d bootstrap: " << e.what() << "\n";
@@ -102,6 +114,25 @@ void registerBootstrap(CLI::App& app, int& exit_code) {
   cmd->add_option("--shard-size", args->shard_size, "Scenes per shard");
   cmd->add_option("--threads", args->threads, "Worker threads (default: all cores)");
   cmd->add_option("--batch", args->batch, "Shifted scenes per forward pass");
+  CLI::Option* dynamic = cmd->add_flag(
+      "--dynamic", args->dynamic,
+      "Label each scene with the dynamic teacher (constant-velocity predictions of the people, "
+      "docs/dynamics.md) instead of its static map");
+  cmd->add_option("--horizon-times", args->teacher.times_s,
+                  "With --dynamic: prediction times [s], comma-separated, strictly increasing, "
+                  "the first 0 (default 0,0.5,1,1.5,2)")
+      ->delimiter(',')
+      ->needs(dynamic);
+  cmd->add_option("--tau", args->teacher.tau_s,
+                  "With --dynamic: time constant of the discount exp(-t / tau) [s] (default 1.5)")
+      ->needs(dynamic);
+  cmd->add_option("--heading-min-speed", args->teacher.heading_min_speed_mps,
+                  "With --dynamic: above this speed [m/s] a walker faces where it goes "
+                  "(default 0.1)")
+      ->needs(dynamic);
+  cmd->add_option("--wall-margin", args->teacher.wall_margin_m,
+                  "With --dynamic: a walker stops this far from a wall [m] (default 0.2)")
+      ->needs(dynamic);
   cmd->callback([args, &exit_code] { exit_code = runBootstrapCommand(*args); });
 }
 

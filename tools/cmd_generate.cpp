@@ -2,8 +2,12 @@
 // written as SocNav1 JSON lines.
 //
 //   sngnn2d generate --count N --seed S --out FILE.jsonl [--start-index K]
-//                    [--room-style spec|socnav1]
+//                    [--room-style spec|socnav1] [--motion [--standing-fraction F]
+//                    [--speed-min V] [--speed-max V] [--direction-sigma R]]
 //
+// --motion gives the people velocities (training/generator.hpp, MotionOptions; docs/dynamics.md),
+// written as SocNav1 "vx", "vy"; the scenes are otherwise those written without it. Without
+// --motion the output is byte for byte what it was before motion existed.
 // Writes scenes K, K + 1, ..., K + N - 1 of seed S, one JSON object a line, identifiers
 // "gen-<S>-<index>", no score. Scene k of seed S is the same whatever --count and --start-index,
 // so a large set can be written in pieces (--start-index 0 --count 1000, then --start-index 1000
@@ -33,6 +37,8 @@ struct GenerateArgs {
   std::uint64_t start_index = 0;
   std::string out;
   std::string room_style = "spec";
+  bool motion = false;
+  training::MotionOptions motion_options;
 };
 
 int runGenerate(const GenerateArgs& args) {
@@ -42,6 +48,8 @@ int runGenerate(const GenerateArgs& args) {
     options.reject_plain_rectangles = true;
     options.subtract_probability = 0.1;
   }
+  options.motion = args.motion_options;
+  options.motion.enabled = args.motion;
   const auto start = Clock::now();
   auto last_report = start;
   const auto progress = [&](std::uint64_t written, std::uint64_t count) {
@@ -87,6 +95,25 @@ void registerGenerate(CLI::App& app, int& exit_code) {
                   "spec: rooms as the strategy is written (subtract 1/2, unite 1/2); socnav1: "
                   "the mix SocNav1's rated scenes show (no bare rectangles, subtract 1/10)")
       ->check(CLI::IsMember({"spec", "socnav1"}));
+  CLI::Option* motion =
+      cmd->add_flag("--motion", args->motion,
+                    "Give the people velocities (groups walk together, people at objects "
+                    "stand; docs/dynamics.md)");
+  const training::MotionOptions defaults;
+  cmd->add_option("--standing-fraction", args->motion_options.standing_fraction,
+                  "With --motion: probability that a free group stands (default " +
+                      std::to_string(defaults.standing_fraction).substr(0, 3) + ")")
+      ->needs(motion);
+  cmd->add_option("--speed-min", args->motion_options.speed_min_mps,
+                  "With --motion: lowest walking speed [m/s] (default 0.3)")
+      ->needs(motion);
+  cmd->add_option("--speed-max", args->motion_options.speed_max_mps,
+                  "With --motion: highest walking speed [m/s] (default 1.5)")
+      ->needs(motion);
+  cmd->add_option("--direction-sigma", args->motion_options.direction_sigma_rad,
+                  "With --motion: standard deviation of the walking direction around the "
+                  "heading [rad] (default 0.3)")
+      ->needs(motion);
   cmd->callback([args, &exit_code] {
     try {
       exit_code = runGenerate(*args);

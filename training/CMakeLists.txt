@@ -8,6 +8,7 @@ sngnn2d_add_library(NAME training
   SOURCES
   src/generator.cpp
   src/bootstrap.cpp
+  src/teacher.cpp
   src/backward.cpp
   src/network.cpp
   src/optimizer.cpp

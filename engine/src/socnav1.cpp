@@ -1,6 +1,7 @@
 // SocNav1 JSON lines <-> engine scenes (declared in sngnn2d/socnav1.hpp). The frame conversion is
 // the table of docs/conventions.md and lives only here:
-//   x = -yPos / 100,   y = -xPos / 100,   yaw = -orientation * pi / 180   (and back on writing).
+//   x = -yPos / 100,   y = -xPos / 100,   yaw = -orientation * pi / 180   (and back on writing),
+//   human velocities vx = -"vy" / 100,  vy = -"vx" / 100  ("vx", "vy" in cm/s along screen x, y).
 //
 // Robustness of the reader: a line longer than kMaxSocNav1LineBytes is rejected before parsing;
 // nesting deeper than kMaxJsonDepth is rejected by a pre-scan before nlohmann::json sees the text;
@@ -17,6 +18,7 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -55,6 +57,20 @@ double screenYPos(double x_m) {
 }
 double screenOrientation(double yaw_rad) {
   return -yaw_rad * 180.0 / std::numbers::pi + 0.0;
+}
+// Velocities are the linear part of the position conversion: vx = -vy_screen / 100 [m/s] from
+// cm/s along screen y, vy = -vx_screen / 100 from cm/s along screen x (docs/conventions.md).
+double robotVx(double vy_screen_cm_s) {
+  return robotX(vy_screen_cm_s);
+}
+double robotVy(double vx_screen_cm_s) {
+  return robotY(vx_screen_cm_s);
+}
+double screenVx(double vy_m_s) {
+  return screenXPos(vy_m_s);
+}
+double screenVy(double vx_m_s) {
+  return screenYPos(vx_m_s);
 }
 
 [[noreturn]] void fail(const std::string& what) {
@@ -166,7 +182,8 @@ const Json* optionalArray(const Json& root, const char* key) {
   return value;
 }
 
-/// A human or an object: {id, xPos, yPos, orientation}, converted to the robot frame.
+/// A human or an object: {id, xPos, yPos, orientation}, converted to the robot frame. A human may
+/// also carry its velocity, {vx, vy} in cm/s along screen x and y (both optional, 0 when absent).
 template <typename Entity>
 Entity parseEntity(const Json& item, const std::string& path) {
   if (!item.is_object()) failType(path, item, "an object {id, xPos, yPos, orientation}");
@@ -179,6 +196,14 @@ Entity parseEntity(const Json& item, const std::string& path) {
   entity.x = robotX(y_pos);
   entity.y = robotY(x_pos);
   entity.yaw = robotYaw(orientation);
+  if constexpr (std::is_same_v<Entity, Human>) {
+    const Json* vx = findMember(item, "vx");
+    const Json* vy = findMember(item, "vy");
+    const double vx_screen = vx != nullptr ? toNumber(*vx, path + ".vx") : 0.0;
+    const double vy_screen = vy != nullptr ? toNumber(*vy, path + ".vy") : 0.0;
+    entity.vx = robotVx(vy_screen);
+    entity.vy = robotVy(vx_screen);
+  }
   return entity;
 }
 
@@ -294,10 +319,15 @@ Scene parseSocNav1(std::string_view json_line) {
 std::string toSocNav1(const Scene& scene) {
   OrderedJson humans = OrderedJson::array();
   for (const Human& h : scene.humans) {
-    humans.push_back({{"id", h.id},
-                      {"xPos", screenXPos(h.y)},
-                      {"yPos", screenYPos(h.x)},
-                      {"orientation", screenOrientation(h.yaw)}});
+    OrderedJson human = {{"id", h.id},
+                         {"xPos", screenXPos(h.y)},
+                         {"yPos", screenYPos(h.x)},
+                         {"orientation", screenOrientation(h.yaw)}};
+    if (h.vx != 0.0 || h.vy != 0.0) {  // a standing human is written as before velocities existed
+      human["vx"] = screenVx(h.vy);
+      human["vy"] = screenVy(h.vx);
+    }
+    humans.push_back(std::move(human));
   }
   OrderedJson objects = OrderedJson::array();
   for (const Object& o : scene.objects) {

@@ -102,9 +102,9 @@ Scene richScene() {
   Scene scene;
   scene.identifier = "01792 B";
   scene.score = 79.0;
-  scene.humans = {{1, 1.8, 0.31, 2.4260076602721181, 0.0, 0.0},
+  scene.humans = {{1, 1.8, 0.31, 2.4260076602721181, 0.75, -0.25},
                   {2, -0.07, 1.2, -2.6529004630313806, 0.0, 0.0},
-                  {3, 1.5882941362827566, -0.8730975881640244, 1.6755160819145563, 0.0, 0.0}};
+                  {3, 1.5882941362827566, -0.8730975881640244, 1.6755160819145563, 0.0, 1.3}};
   scene.objects = {{7, 0.12345678901234, -2.5, 0.0}, {8, -3.0, 0.0, -kPi}};
   scene.interactions = {{1, 2}, {2, 1}, {3, 7}};
   scene.room = {{0.47, 2.99}, {-3.46, 1.7}, {-3.23, 1.0}, {-4.74, 0.51}, {0.5, -0.35}};
@@ -290,6 +290,7 @@ TEST(SocNav1, MirrorNegatesYAndYawKeepingTheRest) {
   for (Human& h : expected.humans) {
     h.y = -h.y;
     h.yaw = -h.yaw;
+    h.vy = -h.vy;  // a walker to the left walks to the right in the mirror; vx is kept
   }
   for (Object& o : expected.objects) {
     o.y = -o.y;
@@ -312,6 +313,86 @@ TEST(SocNav1, MirrorMatchesSocNav1Augmentation) {
       R"( "objects": [{"id": 2, "xPos": 40, "yPos": 80, "orientation": 100}],)"
       R"( "links": [[1, 2, "interact"]], "room": [[300, -200], [-250, -200], [-250, 300], [300, -200]]})");
   expectScenesNear(mirrorLeftRight(original), augmented);
+}
+
+TEST(SocNav1, MirrorOfVelocitiesMatchesTheAugmentationInSocNav1Axes) {
+  // xPos -> -xPos mirrors the screen x axis, so "vx" -> -"vx" and "vy" stays.
+  const Scene original = parseSocNav1(
+      R"({"humans": [{"id": 1, "xPos": 120, "yPos": -35, "orientation": 30, "vx": 40, "vy": -90}]})");
+  const Scene augmented = parseSocNav1(
+      R"({"humans": [{"id": 1, "xPos": -120, "yPos": -35, "orientation": -30, "vx": -40, "vy": -90}]})");
+  expectScenesNear(mirrorLeftRight(original), augmented);
+  ASSERT_EQ(original.humans.size(), 1u);
+  EXPECT_NEAR(original.humans[0].vx, 0.9, kTol);
+  EXPECT_NEAR(original.humans[0].vy, -0.4, kTol);
+}
+
+// ---- Velocities ---------------------------------------------------------------------------------
+
+TEST(SocNav1, VelocityTowardsTheRobotsLeftHasPositiveVy) {
+  // docs/conventions.md: screen-left (vx < 0) is the robot's left, vy > 0 in the robot frame;
+  // screen-up (vy < 0) is ahead, vx > 0.
+  const Scene left = parseSocNav1(
+      R"({"humans": [{"id": 1, "xPos": 0, "yPos": -200, "orientation": 0, "vx": -120, "vy": 0}]})");
+  ASSERT_EQ(left.humans.size(), 1u);
+  EXPECT_NEAR(left.humans[0].vx, 0.0, kTol);
+  EXPECT_NEAR(left.humans[0].vy, 1.2, kTol);
+  const Scene ahead = parseSocNav1(
+      R"({"humans": [{"id": 1, "xPos": 0, "yPos": -200, "orientation": 0, "vx": 0, "vy": -50}]})");
+  ASSERT_EQ(ahead.humans.size(), 1u);
+  EXPECT_NEAR(ahead.humans[0].vx, 0.5, kTol);
+  EXPECT_NEAR(ahead.humans[0].vy, 0.0, kTol);
+}
+
+TEST(SocNav1, VelocityConvertsLikeThePositionDifferenceOverOneSecond) {
+  // A walker's position one second later, converted, minus its position now: the velocity.
+  const Scene now = parseSocNav1(
+      R"({"humans": [{"id": 1, "xPos": 70, "yPos": -210, "orientation": 0, "vx": 33, "vy": -81}]})");
+  const Scene later =
+      parseSocNav1(R"({"humans": [{"id": 1, "xPos": 103, "yPos": -291, "orientation": 0}]})");
+  ASSERT_EQ(now.humans.size(), 1u);
+  ASSERT_EQ(later.humans.size(), 1u);
+  EXPECT_NEAR(now.humans[0].vx, later.humans[0].x - now.humans[0].x, kTol);
+  EXPECT_NEAR(now.humans[0].vy, later.humans[0].y - now.humans[0].y, kTol);
+}
+
+TEST(SocNav1, MissingVelocityIsZeroAndOneComponentAlone) {
+  const Scene none =
+      parseSocNav1(R"({"humans": [{"id": 1, "xPos": 0, "yPos": 0, "orientation": 0}]})");
+  ASSERT_EQ(none.humans.size(), 1u);
+  EXPECT_EQ(none.humans[0].vx, 0.0);
+  EXPECT_EQ(none.humans[0].vy, 0.0);
+  const Scene only_vy =
+      parseSocNav1(R"({"humans": [{"id": 1, "xPos": 0, "yPos": 0, "orientation": 0, "vy": 20}]})");
+  ASSERT_EQ(only_vy.humans.size(), 1u);
+  EXPECT_NEAR(only_vy.humans[0].vx, -0.2, kTol);
+  EXPECT_EQ(only_vy.humans[0].vy, 0.0);
+}
+
+TEST(SocNav1, WritesVelocityOnlyWhenNotZero) {
+  Scene scene;
+  scene.humans = {{1, 2.0, -1.0, 0.0, 0.0, 0.0}, {2, 1.0, 0.5, 0.0, 0.5, 0.25}};
+  const std::string line = toSocNav1(scene);
+  // The standing human is written exactly as before velocities existed.
+  EXPECT_NE(line.find(R"({"id":1,"xPos":100.0,"yPos":-200.0,"orientation":0.0})"),
+            std::string::npos)
+      << line;
+  EXPECT_NE(line.find(R"({"id":2,"xPos":-50.0,"yPos":-100.0,"orientation":0.0,"vx":-25.0,)"
+                      R"("vy":-50.0})"),
+            std::string::npos)
+      << line;
+  expectScenesNear(parseSocNav1(line), scene);
+}
+
+TEST(SocNav1, RejectsAVelocityThatIsNotANumber) {
+  expectContains(
+      parseErrorOf(
+          R"({"humans": [{"id": 1, "xPos": 0, "yPos": 0, "orientation": 0, "vx": "fast"}]})"),
+      {"humans[0].vx", "string", "expected a number"});
+  expectContains(
+      parseErrorOf(
+          R"({"humans": [{"id": 1, "xPos": 0, "yPos": 0, "orientation": 0, "vy": null}]})"),
+      {"humans[0].vy", "expected a number"});
 }
 
 // ---- Parse errors -------------------------------------------------------------------------------

@@ -1,6 +1,7 @@
 # Tests of sngnn2d::training (the library only: no tools/ sources are compiled in).
 sngnn2d_add_test(test_generator SOURCES test_generator.cpp LIBS sngnn2d::training)
 sngnn2d_add_test(test_bootstrap SOURCES test_bootstrap.cpp LIBS sngnn2d::training)
+sngnn2d_add_test(test_teacher SOURCES test_teacher.cpp LIBS sngnn2d::training)
 sngnn2d_add_test(test_gradients SOURCES test_gradients.cpp LIBS sngnn2d::training)
 sngnn2d_add_test(test_optimizer SOURCES test_optimizer.cpp LIBS sngnn2d::training)
 sngnn2d_add_test(test_pipeline SOURCES test_pipeline.cpp LIBS sngnn2d::training)
@@ -15,4 +16,12 @@ if(TARGET sngnn2d)
   set_tests_properties(TrainAll.QuickRunCompletes PROPERTIES
     ENVIRONMENT "SNGNN2D_TOOL=$<TARGET_FILE:sngnn2d>;SNGNN2D_SOCNAV1_DIR=${PROJECT_SOURCE_DIR}/../shared/data/socnav1"
     SKIP_RETURN_CODE 2 TIMEOUT 600)
+endif()
+
+# generate and bootstrap (static pin, dynamic teacher, resume refusal) through the real binary.
+if(TARGET sngnn2d)
+  sngnn2d_add_test(test_bootstrap_cli SOURCES test_bootstrap_cli.cpp
+    LIBS sngnn2d::training nlohmann_json::nlohmann_json)
+  add_dependencies(test_bootstrap_cli sngnn2d)
+  target_compile_definitions(test_bootstrap_cli PRIVATE SNGNN2D_TOOL="$<TARGET_FILE:sngnn2d>")
 endif()

@@ -13,6 +13,7 @@
 #include "sngnn2d/socnav1.hpp"
 #include "sngnn2d/training/bootstrap.hpp"
 #include "sngnn2d/training/generator.hpp"
+#include "sngnn2d/training/teacher.hpp"
 
 namespace sngnn2d::training {
 namespace {
@@ -333,6 +334,112 @@ TEST_F(BootstrapRun, RefusesAFolderOfAnotherFormatOrOtherSettings) {
   other = job("other");
   other.model = initRandomModel({}, 1);  // a 2d model
   EXPECT_THROW(runBootstrap(other), ConfigError);
+}
+
+// ---- The dynamic teacher in the driver ------------------------------------------------------
+
+// With the shipped SNGNN-1D: a random model's maps are nearly flat, and then the present scene
+// (w = 1) dominates every discounted future one, so walkers would not change its labels.
+const Model& shipped1d() {
+  static const Model model =
+      loadModel(std::filesystem::path(SNGNN2D_SOURCE_DIR) / "models" / "sngnn1d.model");
+  return model;
+}
+
+class DynamicBootstrapRun : public BootstrapRun {
+ protected:
+  void SetUp() override {
+    BootstrapRun::SetUp();
+    GeneratorOptions g;
+    g.motion.enabled = true;
+    g.motion.standing_fraction = 0.0;
+    moving_ = generateScenes(21, 0, 5, g);
+    std::ofstream out(dir_ / "moving.jsonl");
+    for (const Scene& s : moving_) out << toSocNav1(s) << "\n";
+  }
+  BootstrapJob dynamicJob(const std::string& out, double tau = 1.5) const {
+    BootstrapJob j = job(out);
+    j.model = shipped1d();
+    j.scenes_file = dir_ / "moving.jsonl";
+    j.shard_size = 2;
+    j.teacher = TeacherOptions{};
+    j.teacher->tau_s = tau;
+    return j;
+  }
+  std::vector<Scene> moving_;
+};
+
+TEST_F(DynamicBootstrapRun, LabelsWithTheTeacherAndRecordsItsSettings) {
+  const BootstrapResult r = runBootstrap(dynamicJob("dyn"));
+  EXPECT_EQ(r.sampled, 5u);
+  EXPECT_EQ(r.failed, 0u);
+  std::ifstream in(r.index);
+  const nlohmann::json index = nlohmann::json::parse(in);
+  ASSERT_TRUE(index.contains("teacher"));
+  const nlohmann::json& t = index.at("teacher");
+  EXPECT_EQ(t.at("rules"), "constant-velocity-1");
+  EXPECT_EQ(t.at("times_s").get<std::vector<double>>(), TeacherOptions{}.times_s);
+  EXPECT_EQ(t.at("tau_s").get<double>(), 1.5);
+  EXPECT_EQ(t.at("heading_min_speed_mps").get<double>(), 0.1);
+  EXPECT_EQ(t.at("wall_margin_m").get<double>(), TeacherOptions{}.wall_margin_m);
+
+  const std::vector<BootstrapSample> set = readBootstrapSet(dir_ / "dyn");
+  ASSERT_EQ(set.size(), 5u);
+  DynamicTeacher teacher(shipped1d());
+  MapSampler sampler(shipped1d());
+  std::size_t differs = 0, walkers = 0;
+  for (std::size_t i = 0; i < set.size(); ++i) {
+    EXPECT_TRUE(set[i].map == teacher.label(moving_[i])) << "sample " << i;
+    differs += !(set[i].map == sampler.sample(moving_[i]));
+    // The shard keeps the velocities (the student is trained from the shards).
+    ASSERT_EQ(set[i].scene.humans.size(), moving_[i].humans.size());
+    for (std::size_t h = 0; h < moving_[i].humans.size(); ++h) {
+      EXPECT_NEAR(set[i].scene.humans[h].vx, moving_[i].humans[h].vx, 1e-12);
+      EXPECT_NEAR(set[i].scene.humans[h].vy, moving_[i].humans[h].vy, 1e-12);
+      walkers += moving_[i].humans[h].vx != 0.0 || moving_[i].humans[h].vy != 0.0;
+    }
+  }
+  EXPECT_GT(walkers, 0u);
+  EXPECT_GT(differs, 0u) << "walkers change some labels";
+  EXPECT_GT(r.maps, r.sampled) << "a moving scene takes more than one sampled map";
+}
+
+TEST_F(DynamicBootstrapRun, RefusesToResumeWithOtherTeacherSettingsOrAStaticRun) {
+  runBootstrap(dynamicJob("dyn"));
+  std::filesystem::remove(dir_ / "dyn" / shardName(1));
+  try {
+    runBootstrap(dynamicJob("dyn", 2.0));
+    ADD_FAILURE() << "a resume with tau 2 of a tau 1.5 folder was accepted";
+  } catch (const BootstrapError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("\"tau_s\":1.5"), std::string::npos) << m;
+    EXPECT_NE(m.find("\"tau_s\":2.0"), std::string::npos) << m;
+  }
+  BootstrapJob times = dynamicJob("dyn");
+  times.teacher->times_s = {0.0, 1.0, 2.0};
+  EXPECT_THROW(runBootstrap(times), BootstrapError);
+  BootstrapJob as_static = dynamicJob("dyn");
+  as_static.teacher.reset();
+  EXPECT_THROW(runBootstrap(as_static), BootstrapError);
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "dyn" / shardName(1))) << "nothing was done";
+  // The same settings resume.
+  const BootstrapResult r = runBootstrap(dynamicJob("dyn"));
+  EXPECT_EQ(r.resumed, 3u);
+  EXPECT_EQ(r.sampled, 2u);
+  // And a static folder refuses a dynamic resume.
+  BootstrapJob stat = job("static");
+  runBootstrap(stat);
+  BootstrapJob dyn_over_static = stat;
+  dyn_over_static.teacher = TeacherOptions{};
+  EXPECT_THROW(runBootstrap(dyn_over_static), BootstrapError);
+  std::ifstream in(dir_ / "static" / "index.json");
+  EXPECT_FALSE(nlohmann::json::parse(in).contains("teacher"));
+}
+
+TEST_F(DynamicBootstrapRun, RejectsUnusableTeacherOptions) {
+  BootstrapJob j = dynamicJob("bad");
+  j.teacher->times_s = {0.5};
+  EXPECT_THROW(runBootstrap(j), ConfigError);
 }
 
 TEST_F(BootstrapRun, AShardTheIndexMiscountsIsAnError) {

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "sngnn2d/base/byte_io.hpp"
 #include "sngnn2d/base/file_io.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/socnav1.hpp"
@@ -548,12 +549,211 @@ TEST(SceneFile, PiecesConcatenateToTheWhole) {
   for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(a[6 + i], b[i]);
 }
 
+// The bytes `sngnn2d generate` writes without --motion, pinned to what the code wrote before
+// motion and velocities existed (size and zlib CRC-32 recorded with that code: the spec rooms of
+// seed 7, and the socnav1 rooms of seed 2025 that the dynamic set is drawn from).
+TEST(SceneFile, WithoutMotionTheFileIsByteForByteThatOfEarlierVersions) {
+  const auto bytesOf = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::vector<std::uint8_t>((std::istreambuf_iterator<char>(in)),
+                                     std::istreambuf_iterator<char>());
+  };
+  TempFile spec("sngnn2d-generate-spec7.jsonl");
+  writeSceneFile(spec.path(), 7, 0, 200);
+  const std::vector<std::uint8_t> a = bytesOf(spec.path());
+  EXPECT_EQ(a.size(), 177798u);
+  EXPECT_EQ(crc32(a.data(), a.size()), 0xe2bb834aU);
+  GeneratorOptions socnav1_rooms;
+  socnav1_rooms.reject_plain_rectangles = true;
+  socnav1_rooms.subtract_probability = 0.1;
+  TempFile socnav("sngnn2d-generate-socnav2025.jsonl");
+  writeSceneFile(socnav.path(), 2025, 0, 300, socnav1_rooms);
+  const std::vector<std::uint8_t> b = bytesOf(socnav.path());
+  EXPECT_EQ(b.size(), 284270u);
+  EXPECT_EQ(crc32(b.data(), b.size()), 0xb027f65cU);
+  const std::string text(b.begin(), b.end());
+  EXPECT_EQ(text.find("\"vx\""), std::string::npos);
+}
+
 TEST(SceneFile, RejectsAnUnwritableFileAndAnOverflowingRange) {
   EXPECT_THROW(writeSceneFile("/nonexistent-dir/x.jsonl", 1, 0, 1), FileError);
   TempFile file("sngnn2d-generate-overflow.jsonl");
   EXPECT_THROW(writeSceneFile(file.path(), 1, std::numeric_limits<std::uint64_t>::max(), 2),
                ConfigError);
   EXPECT_FALSE(std::filesystem::exists(file.path()));  // nothing written
+}
+
+// ---- Motion (MotionOptions) ------------------------------------------------------------------
+
+GeneratorOptions withMotion() {
+  GeneratorOptions g;
+  g.reject_plain_rectangles = true;
+  g.subtract_probability = 0.1;
+  g.motion.enabled = true;
+  return g;
+}
+
+/// Groups of a scene: for each human, the index of the lowest-indexed human linked to it through
+/// human-human interactions; and whether its group has an object interaction.
+struct SceneGroups {
+  std::vector<std::size_t> root;
+  std::vector<bool> at_object;
+};
+SceneGroups groupsOf(const Scene& s) {
+  const std::size_t n = s.humans.size();
+  SceneGroups g{std::vector<std::size_t>(n), std::vector<bool>(n, false)};
+  std::map<EntityId, std::size_t> index;
+  for (std::size_t i = 0; i < n; ++i) index[s.humans[i].id] = i;
+  std::vector<std::set<std::size_t>> adjacent(n);
+  std::vector<bool> busy(n, false);
+  for (const Interaction& it : s.interactions) {
+    const bool ha = index.count(it.a), hb = index.count(it.b);
+    if (ha && hb) {
+      adjacent[index[it.a]].insert(index[it.b]);
+      adjacent[index[it.b]].insert(index[it.a]);
+    } else if (ha) {
+      busy[index[it.a]] = true;
+    } else if (hb) {
+      busy[index[it.b]] = true;
+    }
+  }
+  std::vector<bool> seen(n, false);
+  for (std::size_t i = 0; i < n; ++i) {  // flood fill from the lowest index of each group
+    if (seen[i]) continue;
+    std::vector<std::size_t> stack{i}, members;
+    seen[i] = true;
+    bool any_busy = false;
+    while (!stack.empty()) {
+      const std::size_t k = stack.back();
+      stack.pop_back();
+      members.push_back(k);
+      any_busy = any_busy || busy[k];
+      for (std::size_t j : adjacent[k]) {
+        if (!seen[j]) {
+          seen[j] = true;
+          stack.push_back(j);
+        }
+      }
+    }
+    for (std::size_t k : members) {
+      g.root[k] = i;
+      g.at_object[k] = any_busy;
+    }
+  }
+  return g;
+}
+
+TEST(GeneratorMotion, OffByDefaultAndTheLayoutIsTheStaticOne) {
+  EXPECT_FALSE(GeneratorOptions{}.motion.enabled);
+  GeneratorOptions still = withMotion();
+  still.motion.enabled = false;
+  int walkers = 0;
+  for (std::uint64_t k = 0; k < 100; ++k) {
+    const Scene moving = generateScene(2025, k, withMotion());
+    const Scene standing = generateScene(2025, k, still);
+    for (const Human& h : standing.humans) {
+      ASSERT_EQ(h.vx, 0.0);
+      ASSERT_EQ(h.vy, 0.0);
+    }
+    Scene moving_stopped = moving;
+    for (Human& h : moving_stopped.humans) {
+      walkers += h.vx != 0.0 || h.vy != 0.0;
+      h.vx = h.vy = 0.0;
+    }
+    EXPECT_TRUE(sameScene(moving_stopped, standing, 0.0)) << "scene " << k;
+  }
+  EXPECT_GT(walkers, 50);
+}
+
+TEST(GeneratorMotion, FollowsTheRules) {
+  const MotionOptions m;
+  int groups = 0, free_groups = 0, standing_free = 0;
+  std::vector<double> noise;
+  for (std::uint64_t k = 0; k < 1500; ++k) {
+    const Scene s = generateScene(2025, k, withMotion());
+    ASSERT_FALSE(checkScene(s).has_value()) << s.identifier;
+    const SceneGroups g = groupsOf(s);
+    for (std::size_t i = 0; i < s.humans.size(); ++i) {
+      const Human& h = s.humans[i];
+      const Human& first = s.humans[g.root[i]];
+      // Every member of a group has its first member's velocity, bit for bit.
+      ASSERT_EQ(h.vx, first.vx) << s.identifier << " human " << h.id;
+      ASSERT_EQ(h.vy, first.vy) << s.identifier << " human " << h.id;
+      const double speed = std::hypot(h.vx, h.vy);
+      if (g.at_object[i]) {
+        ASSERT_EQ(speed, 0.0) << s.identifier << ": a group at an object stands";
+      }
+      if (g.root[i] != i) continue;  // one count per group
+      ++groups;
+      if (g.at_object[i]) continue;
+      ++free_groups;
+      if (speed == 0.0) {
+        ++standing_free;
+        continue;
+      }
+      ASSERT_GE(speed, m.speed_min_mps - 1e-12) << s.identifier;
+      ASSERT_LE(speed, m.speed_max_mps + 1e-12) << s.identifier;
+      noise.push_back(std::remainder(std::atan2(h.vy, h.vx) - h.yaw, 2.0 * kPi));
+    }
+  }
+  ASSERT_GT(free_groups, 1000);
+  // Standing: Binomial(free_groups, 0.4) within 4 sigma.
+  const double p = m.standing_fraction;
+  EXPECT_NEAR(standing_free, p * free_groups, 4.0 * std::sqrt(free_groups * p * (1.0 - p)))
+      << standing_free << " of " << free_groups << " free groups stand";
+  // Direction: heading of the first member plus N(0, 0.3): mean near 0, sd near 0.3.
+  double mean = 0.0, sq = 0.0;
+  for (double d : noise) mean += d;
+  mean /= static_cast<double>(noise.size());
+  for (double d : noise) sq += (d - mean) * (d - mean);
+  const double sd = std::sqrt(sq / static_cast<double>(noise.size() - 1));
+  std::cout << "[ generator ] motion: " << groups << " groups, " << free_groups << " free, "
+            << standing_free << " of them standing; direction noise mean " << mean << " sd " << sd
+            << "\n";
+  EXPECT_NEAR(mean, 0.0, 4.0 * m.direction_sigma_rad / std::sqrt(noise.size()));
+  EXPECT_NEAR(sd, m.direction_sigma_rad, 0.03);
+}
+
+TEST(GeneratorMotion, OptionsAreUsedAndChecked) {
+  GeneratorOptions all_walk = withMotion();
+  all_walk.motion.standing_fraction = 0.0;
+  all_walk.motion.speed_min_mps = all_walk.motion.speed_max_mps = 0.8;
+  all_walk.motion.direction_sigma_rad = 0.0;
+  for (std::uint64_t k = 0; k < 50; ++k) {
+    const Scene s = generateScene(3, k, all_walk);
+    const SceneGroups g = groupsOf(s);
+    for (std::size_t i = 0; i < s.humans.size(); ++i) {
+      if (g.at_object[i]) continue;
+      const Human& h = s.humans[i];
+      EXPECT_NEAR(std::hypot(h.vx, h.vy), 0.8, 1e-12);
+      EXPECT_NEAR(std::remainder(std::atan2(h.vy, h.vx) - s.humans[g.root[i]].yaw, 2 * kPi), 0.0,
+                  1e-12);
+    }
+  }
+  const auto bad = [](auto change) {
+    GeneratorOptions g = withMotion();
+    change(g.motion);
+    EXPECT_THROW(validateGeneratorOptions(g), ConfigError);
+  };
+  bad([](MotionOptions& m) { m.standing_fraction = 1.5; });
+  bad([](MotionOptions& m) { m.speed_min_mps = 0.0; });
+  bad([](MotionOptions& m) { m.speed_max_mps = 0.2; });   // below the minimum
+  bad([](MotionOptions& m) { m.speed_max_mps = 25.0; });  // above SceneLimits::max_speed_mps
+  bad([](MotionOptions& m) { m.direction_sigma_rad = -0.1; });
+}
+
+TEST(GeneratorMotion, VelocitiesSurviveTheSceneFile) {
+  TempFile file("sngnn2d-generate-motion.jsonl");
+  writeSceneFile(file.path(), 2025, 10, 30, withMotion());
+  const std::vector<std::string> lines = readLines(file.path());
+  ASSERT_EQ(lines.size(), 30u);
+  bool any = false;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const Scene expected = generateScene(2025, 10 + i, withMotion());
+    EXPECT_TRUE(sameScene(parseSocNav1(lines[i]), expected, 1e-9)) << "line " << i + 1;
+    any = any || lines[i].find("\"vx\"") != std::string::npos;
+  }
+  EXPECT_TRUE(any);
 }
 
 // ---- Against the real data ----------------------------------------------------------------

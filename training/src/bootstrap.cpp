@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <span>
 #include <stdexcept>
 
@@ -275,8 +276,49 @@ std::vector<BootstrapSample> readBootstrapSet(const std::filesystem::path& dir) 
 
 // ---- The resumable driver -------------------------------------------------------------------
 
+namespace {
+
+/// The teacher settings as index.json records them ("rules" names the motion rules of
+/// teacher.hpp, so that a later change of the rules cannot resume an older folder).
+nlohmann::json teacherJson(const TeacherOptions& o) {
+  return {{"rules", "constant-velocity-1"},
+          {"times_s", o.times_s},
+          {"tau_s", o.tau_s},
+          {"heading_min_speed_mps", o.heading_min_speed_mps},
+          {"wall_margin_m", o.wall_margin_m}};
+}
+
+/// One worker's labeller: the static MapSampler or the dynamic teacher.
+class Labeller {
+ public:
+  explicit Labeller(const BootstrapJob& job) {
+    if (job.teacher) {
+      teacher_.emplace(job.model, *job.teacher, job.batch);
+    } else {
+      sampler_.emplace(job.model, job.batch);
+    }
+  }
+  void label(const Scene& scene, MapF& out) {
+    if (teacher_) {
+      teacher_->label(scene, out);
+    } else {
+      sampler_->sample(scene, out);
+      ++static_maps_;
+    }
+  }
+  std::size_t maps() const { return teacher_ ? teacher_->samplesTaken() : static_maps_; }
+
+ private:
+  std::optional<MapSampler> sampler_;
+  std::optional<DynamicTeacher> teacher_;
+  std::size_t static_maps_ = 0;
+};
+
+}  // namespace
+
 void BootstrapJob::validate() const {
   constexpr const char* kWhere = "BootstrapJob";
+  if (teacher) teacher->validate();
   if (model.header.kind != ModelKind::Score1D) {
     throw ConfigError("BootstrapJob: model '" + model.header.name + "' is a " +
                       toString(model.header.kind) + " model; the bootstrap samples a 1d model");
@@ -336,6 +378,14 @@ BootstrapResult runBootstrap(const BootstrapJob& job, ProgressCallback progress)
                            " scenes in shards of " + std::to_string(size) +
                            ": use another folder or the same settings");
     }
+    const auto old_teacher = old.find("teacher");
+    const std::string was = old_teacher == old.end() ? "static" : "teacher " + old_teacher->dump();
+    const std::string is = job.teacher ? "teacher " + teacherJson(*job.teacher).dump() : "static";
+    if (was != is) {
+      throw BootstrapError(where + ": '" + result.index.string() + "' is of a run with " + was +
+                           " labels, this one asks for " + is +
+                           ": use another folder or the same settings");
+    }
   }
 
   // Shards already there are kept when they read back whole and hold scenes of their slot.
@@ -374,6 +424,7 @@ BootstrapResult runBootstrap(const BootstrapJob& job, ProgressCallback progress)
     index["model"] = model_name;
     index["num_scenes"] = n;
     index["shard_size"] = size;
+    if (job.teacher) index["teacher"] = teacherJson(*job.teacher);
     index["shards"] = nlohmann::json::array();
     for (std::size_t k = 0; k < shards; ++k) {
       if (done[k]) index["shards"].push_back({{"file", shardName(k)}, {"count", counts[k]}});
@@ -384,14 +435,15 @@ BootstrapResult runBootstrap(const BootstrapJob& job, ProgressCallback progress)
   const int threads = job.threads > 0 ? job.threads : defaultThreadCount();
   result.threads = static_cast<int>(std::min<std::size_t>(
       static_cast<std::size_t>(threads), std::max<std::size_t>(pending.size(), 1)));
-  std::vector<std::unique_ptr<MapSampler>> samplers(static_cast<std::size_t>(threads));
-  samplers[0] = std::make_unique<MapSampler>(job.model, job.batch);  // model errors come first
+  std::vector<std::unique_ptr<Labeller>> samplers(static_cast<std::size_t>(threads));
+  samplers[0] = std::make_unique<Labeller>(job);  // model errors come first
   const auto start = Clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   parallelFor(threads, pending.size(), [&](int worker, std::size_t task) {
     const std::size_t k = pending[task];
     auto& sampler = samplers[static_cast<std::size_t>(worker)];
-    if (!sampler) sampler = std::make_unique<MapSampler>(job.model, job.batch);
+    if (!sampler) sampler = std::make_unique<Labeller>(job);
+    const std::size_t maps_before = sampler->maps();
     std::vector<BootstrapSample> samples;
     std::size_t bad = 0;
     for (std::size_t i = firstOf(k); i < endOf(k); ++i) {
@@ -401,7 +453,7 @@ BootstrapResult runBootstrap(const BootstrapJob& job, ProgressCallback progress)
         BootstrapSample s;
         s.scene_index = static_cast<std::uint32_t>(i);
         s.scene = *rec.scene;
-        sampler->sample(s.scene, s.map);
+        sampler->label(s.scene, s.map);
         samples.push_back(std::move(s));
       } catch (const std::exception& e) {  // ParseError, InvalidSceneError
         std::lock_guard<std::mutex> lock(mutex);
@@ -417,6 +469,7 @@ BootstrapResult runBootstrap(const BootstrapJob& job, ProgressCallback progress)
     counts[k] = samples.size();
     state.sampled += endOf(k) - firstOf(k);
     state.failed += bad;
+    state.maps += sampler->maps() - maps_before;
     state.seconds = elapsed();
     writeIndex();
     report(BootstrapProgress::Kind::ShardWritten, "");
@@ -427,6 +480,7 @@ BootstrapResult runBootstrap(const BootstrapJob& job, ProgressCallback progress)
   }
   result.sampled = state.sampled;
   result.failed = state.failed;
+  result.maps = state.maps;
   result.seconds = elapsed();
   return result;
 }

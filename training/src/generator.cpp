@@ -14,8 +14,10 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -285,6 +287,50 @@ class Layout {
   EntityId nextId_ = 1;
 };
 
+/// Step 5 (MotionOptions): the velocities of the people, in the robot frame.
+void drawMotion(Rng rng, const MotionOptions& m, Scene& scene) {
+  const std::size_t n = scene.humans.size();
+  std::map<EntityId, std::size_t> index;
+  for (std::size_t i = 0; i < n; ++i) index.emplace(scene.humans[i].id, i);
+  std::set<EntityId> objects;
+  for (const Object& o : scene.objects) objects.insert(o.id);
+  std::vector<std::size_t> group(n);  // union-find, the root is the group's first human
+  for (std::size_t i = 0; i < n; ++i) group[i] = i;
+  const auto root = [&](std::size_t i) {
+    while (group[i] != i) i = group[i] = group[group[i]];
+    return i;
+  };
+  std::vector<bool> busy(n, false);  // interacts with an object
+  for (const Interaction& link : scene.interactions) {
+    const auto a = index.find(link.a), b = index.find(link.b);
+    if (a != index.end() && b != index.end()) {
+      const std::size_t ra = root(a->second), rb = root(b->second);
+      group[std::max(ra, rb)] = std::min(ra, rb);
+    } else if (a != index.end() && objects.count(link.b)) {
+      busy[a->second] = true;
+    } else if (b != index.end() && objects.count(link.a)) {
+      busy[b->second] = true;
+    }
+  }
+  std::vector<bool> group_busy(n, false);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (busy[i]) group_busy[root(i)] = true;
+  }
+  std::vector<Point2> velocity(n, Point2::Zero());
+  for (std::size_t g = 0; g < n; ++g) {
+    if (root(g) != g) continue;  // groups in the order of their first human
+    const bool stands = rng.bernoulli(m.standing_fraction);
+    const double speed = rng.uniform(m.speed_min_mps, m.speed_max_mps);
+    const double direction = scene.humans[g].yaw + rng.normal(0.0, m.direction_sigma_rad);
+    if (stands || group_busy[g]) continue;
+    velocity[g] = speed * Point2(std::cos(direction), std::sin(direction));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    scene.humans[i].vx = velocity[root(i)].x() + 0.0;
+    scene.humans[i].vy = velocity[root(i)].y() + 0.0;
+  }
+}
+
 }  // namespace
 
 std::uint64_t sceneSeed(std::uint64_t seed, std::uint64_t index) {
@@ -325,6 +371,15 @@ void validateGeneratorOptions(const GeneratorOptions& o) {
               "must be >= 1");
   check::that(o.max_partner_attempts >= 1, kWhere, "max_partner_attempts", o.max_partner_attempts,
               "must be >= 1");
+  const MotionOptions& m = o.motion;
+  check::inRange(m.standing_fraction, 0.0, 1.0, kWhere, "motion.standing_fraction");
+  check::positive(m.speed_min_mps, kWhere, "motion.speed_min_mps");
+  check::positive(m.speed_max_mps, kWhere, "motion.speed_max_mps");
+  check::that(m.speed_max_mps >= m.speed_min_mps, kWhere, "motion.speed_max_mps", m.speed_max_mps,
+              "must be >= motion.speed_min_mps");
+  check::that(m.speed_max_mps <= SceneLimits{}.max_speed_mps, kWhere, "motion.speed_max_mps",
+              m.speed_max_mps, "must be <= SceneLimits::max_speed_mps");
+  check::nonNegative(m.direction_sigma_rad, kWhere, "motion.direction_sigma_rad");
 }
 
 GeneratedScene generateSceneWithInfo(std::uint64_t seed, std::uint64_t index,
@@ -390,6 +445,8 @@ GeneratedScene generateSceneWithInfo(std::uint64_t seed, std::uint64_t index,
   for (std::size_t i = 0; i + 1 < ring.size(); ++i)
     scene.room.emplace_back(-ring[i].y(), -ring[i].x());
   scene.interactions = layout->interactions();
+  if (opt.motion.enabled)
+    drawMotion(Rng(streamSeed(sceneSeed(seed, index), kMotionStream)), opt.motion, scene);
   validateScene(scene);  // last defence: a failure here is a bug of this file
   return out;
 }

@@ -4,12 +4,14 @@
 // facing screen-up; `orientation` in degrees, 0 facing screen-up, growing clockwise on screen.
 // The conversion to the robot frame of REP 103 (x forward, y left, metres, yaw counter-clockwise):
 //   x = -yPos / 100,   y = -xPos / 100,   yaw = -orientation * pi / 180
-// and the same for room points. The inverse is used on writing. docs/conventions.md has the
-// drawing.
+// and the same for room points. A human's velocity, optional "vx" and "vy" in cm/s along screen x
+// and y, converts like a position without the origin: vx = -"vy" / 100, vy = -"vx" / 100 [m/s].
+// The inverse is used on writing. docs/conventions.md has the drawing.
 //
-// One JSON object a line: identifier (string), score (0..100, optional), humans and objects
-// (arrays of {id, xPos, yPos, orientation}), links (arrays [a, b, "interact"]), room (array of
-// [x, y], closed: last point equals the first), robot ({"id": 0}).
+// One JSON object a line: identifier (string), score (0..100, optional), humans (arrays of {id,
+// xPos, yPos, orientation[, vx, vy]}; a missing vx or vy is 0) and objects (arrays of {id, xPos,
+// yPos, orientation}), links (arrays [a, b, "interact"]), room (array of [x, y], closed: last
+// point equals the first), robot ({"id": 0}).
 #pragma once
 
 #include <filesystem>
@@ -34,11 +36,14 @@ inline constexpr std::size_t kMaxSocNav1LineBytes = 4u << 20;
 Scene parseSocNav1(std::string_view json_line);
 
 /// Serialises a scene as one SocNav1 JSON object (no trailing newline); the room is written
-/// closed (first point repeated at the end). parseSocNav1(toSocNav1(s)) == s up to float rounding.
+/// closed (first point repeated at the end). A human's "vx" and "vy" are written only when its
+/// velocity is not zero, so scenes of standing people are written exactly as before velocities
+/// existed. parseSocNav1(toSocNav1(s)) == s up to float rounding.
 std::string toSocNav1(const Scene& scene);
 
 /// Mirrors a scene left-right as SocNav1's augmentation does (xPos -> -xPos, orientation ->
-/// -orientation, room x -> -x), which in the robot frame is y -> -y, yaw -> -yaw.
+/// -orientation, room x -> -x, and a human's "vx" -> -"vx"), which in the robot frame is
+/// y -> -y, yaw -> -yaw, vy -> -vy.
 Scene mirrorLeftRight(const Scene& scene);
 
 /// One line of a JSON-lines file: its 1-based number and either a scene or the error text.

@@ -9,8 +9,13 @@
 // ## A bootstrap folder (runBootstrap writes it, readBootstrapSet reads it)
 //   index.json        {"format": "sngnn2d-bootstrap-1" (kBootstrapFormat), "scenes_file": ...,
 //                      "model": "<name> <version>", "num_scenes": N, "shard_size": S,
-//                      "shards": [{"file": "shard-00000.bin", "count": C}, ...]}
+//                      "shards": [{"file": "shard-00000.bin", "count": C}, ...]
+//                      [, "teacher": {"rules": "constant-velocity-1", "times_s": [...],
+//                         "tau_s": ..., "heading_min_speed_mps": ..., "wall_margin_m": ...}]}
 //                     listing the finished shards; rewritten (atomically) after every shard.
+//                     "teacher" is there only for a dynamic run (BootstrapJob::teacher): the
+//                     maps are then the dynamic teacher's labels (teacher.hpp), and the scenes'
+//                     JSON in the shards carries the humans' vx, vy.
 //   shard-KKKKK.bin   scenes [K * S, min(N, (K + 1) * S)) of the scenes file, those that passed
 //                     validation, in order.
 // Readers check the format tag and refuse another one (BootstrapFormatError).
@@ -25,6 +30,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -34,6 +40,7 @@
 #include "sngnn2d/layers.hpp"
 #include "sngnn2d/model.hpp"
 #include "sngnn2d/scene.hpp"
+#include "sngnn2d/training/teacher.hpp"
 #include "sngnn2d/types.hpp"
 #include "sngnn2d/validate.hpp"
 
@@ -123,8 +130,11 @@ struct BootstrapJob {
   std::size_t shard_size = 256;       ///< scenes per shard (>= 1)
   int threads = 0;                    ///< worker threads, one shard each at a time (0: all cores)
   int batch = 1024;                   ///< shifted scenes per forward pass (MapSampler)
-  /// @throws ConfigError naming the field: shard_size >= 1, threads >= 0, batch >= 1, and the
-  ///         model is a 1d model.
+  /// Set: label each scene with the dynamic teacher (DynamicTeacher) with these options instead
+  /// of sampling its static map; index.json records them and a resume must use the same.
+  std::optional<TeacherOptions> teacher;
+  /// @throws ConfigError naming the field: shard_size >= 1, threads >= 0, batch >= 1, the
+  ///         model is a 1d model, and the teacher options (if any) are usable.
   void validate() const;
 };
 
@@ -141,6 +151,8 @@ struct BootstrapProgress {
   std::size_t resumed = 0;  ///< scenes in shards kept from an earlier run
   std::size_t sampled = 0;  ///< scenes of shards written by this run so far (skipped ones too)
   std::size_t failed = 0;   ///< scenes left out by this run so far
+  std::size_t maps = 0;     ///< MapSampler maps computed by this run so far (dynamic: up to one
+                            ///< per teacher time and scene; static: one per scene sampled)
   double seconds = 0.0;     ///< since sampling started
   std::string message;      ///< ShardRedone, SceneSkipped: what and why
 
@@ -162,6 +174,7 @@ struct BootstrapResult {
   std::size_t resumed = 0;      ///< scenes in shards kept from an earlier run
   std::size_t sampled = 0;      ///< scenes of the shards this run wrote (failed ones included)
   std::size_t failed = 0;       ///< scenes that failed to parse or validate: not in any shard
+  std::size_t maps = 0;         ///< MapSampler maps computed (see BootstrapProgress::maps)
   std::size_t shards = 0;       ///< shards in the folder
   double seconds = 0.0;         ///< wall time of the sampling
   int threads = 1;              ///< threads used
@@ -173,8 +186,8 @@ struct BootstrapResult {
 /// shard a resumed run writes is byte for byte the one a full run writes, whatever the thread
 /// count or batch); index.json lists the finished shards and is rewritten after each. Shards
 /// are sampled in parallel (base parallelFor, one MapSampler per worker).
-/// An index.json already in the folder must carry kBootstrapFormat and the same number of scenes
-/// and shard size, or nothing is done.
+/// An index.json already in the folder must carry kBootstrapFormat, the same number of scenes
+/// and shard size, and the same teacher settings (none for a static run), or nothing is done.
 /// @throws ConfigError for an invalid job; std::runtime_error when the scenes file cannot be
 ///         read; BootstrapFormatError / BootstrapError when the folder holds another format or a
 ///         run with other settings; FileError when a shard or the index cannot be written.

@@ -31,6 +31,8 @@
 //    (SocNav1 does the same); after all tries the partner or object is given up.
 // 4. Ids: humans and objects share one id space from 1 in creation order (a human, then its
 //    partner or object, then the next human); the robot is 0.
+// 5. Motion (our addition, off by default: GeneratorOptions::motion, MotionOptions): velocities
+//    from a stream of their own, so the scene is otherwise the one drawn without motion.
 //
 // Reproducibility: scene `index` of `seed` depends only on (seed, index), never on how many
 // scenes are drawn or from where. Its engine is std::mt19937_64 (fully specified by the C++
@@ -49,6 +51,35 @@
 #include "sngnn2d/scene.hpp"
 
 namespace sngnn2d::training {
+
+/// Motion of the generated people (issue 14, docs/dynamics.md). Off by default: without it the
+/// generator writes exactly the scenes it wrote before velocities existed. With it, scene k of a
+/// seed has the same room, people, objects and interactions as without it, plus velocities drawn
+/// from a separate stream (streamSeed(sceneSeed(seed, k), kMotionStream)):
+///   - groups are the connected components of the human-human interactions (a lone human is a
+///     group of one), taken in the order of their first human;
+///   - a group any of whose members interacts with an object stands;
+///   - otherwise the group stands with probability standing_fraction, else walks at a speed
+///     uniform in [speed_min_mps, speed_max_mps] in the direction of its first human's heading
+///     plus N(0, direction_sigma_rad); every member gets that velocity.
+/// Every group draws the same three variates (standing, speed, direction noise) whether it uses
+/// them or not, so one group's draws never depend on another's.
+struct MotionOptions {
+  bool enabled = false;
+  /// Probability that a free group stands. Default 0.4 (issue 14: "40 % standing"): enough
+  /// standing people that the dynamic set keeps teaching the static case.
+  double standing_fraction = 0.4;
+  /// Walking speed range [m/s]. Default 0.3..1.5: a slow stroll to a brisk walk (1.4 m/s is the
+  /// usual preferred speed; the simulator's walkers use 1.0..1.3).
+  double speed_min_mps = 0.3;
+  double speed_max_mps = 1.5;
+  /// Standard deviation of the walking direction around the first member's heading [rad].
+  /// Default 0.3 (17 degrees): people mostly walk where they face, but not exactly.
+  double direction_sigma_rad = 0.3;
+};
+
+/// The stream index of the motion draws: streamSeed(sceneSeed(seed, index), kMotionStream).
+inline constexpr std::uint64_t kMotionStream = 1;
 
 /// Parameters of the generator. The defaults reproduce the SocNav1 strategy described at the top
 /// of this file; the values marked "our choice" are where that strategy is silent.
@@ -116,6 +147,10 @@ struct GeneratorOptions {
   int max_layout_attempts = 20;
   /// Distances tried for one partner or object before it is given up.
   int max_partner_attempts = 40;
+
+  // ---- Motion (not part of SocNav1's strategy) -----------------------------------------------
+  /// Velocities of the people; off by default (see MotionOptions).
+  MotionOptions motion;
 };
 
 /// What happened while drawing one scene; the statistics tests read it.
@@ -145,7 +180,9 @@ std::uint64_t sceneSeed(std::uint64_t seed, std::uint64_t index);
 
 /// Checks options once.
 /// @throws ConfigError naming the field and the value when an option is not usable (non-finite
-///         or negative sizes, probabilities outside [0, 1], min above max, retries below 1).
+///         or negative sizes, probabilities outside [0, 1], min above max, retries below 1;
+///         motion: standing_fraction outside [0, 1], speeds not > 0 or min above max or above
+///         SceneLimits' 20 m/s, a negative direction sigma).
 void validateGeneratorOptions(const GeneratorOptions& options);
 
 /// Draws scene `index` of `seed` in the robot frame (metres, radians; see the top of this file),
