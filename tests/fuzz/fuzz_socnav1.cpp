@@ -104,6 +104,9 @@ void checkRoundTrip(const Scene& scene) {
         a.id == b.id && close(a.x, b.x) && close(a.y, b.y) && close(a.yaw, b.yaw),
         where("humans[" + std::to_string(i) + "]: x " + num(a.x) + " -> " + num(b.x) + ", y " +
               num(a.y) + " -> " + num(b.y) + ", yaw " + num(a.yaw) + " -> " + num(b.yaw)));
+    SNGNN2D_FUZZ_CHECK(close(a.vx, b.vx) && close(a.vy, b.vy),
+                       where("humans[" + std::to_string(i) + "]: vx " + num(a.vx) + " -> " +
+                             num(b.vx) + ", vy " + num(a.vy) + " -> " + num(b.vy)));
   }
   SNGNN2D_FUZZ_CHECK(back.objects.size() == scene.objects.size(), where("object count"));
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
@@ -209,6 +212,9 @@ int makeSeeds(const std::filesystem::path& dir) {
       {"one_person",
        R"({"identifier": "f one", "score": 62, "humans": [{"id": 1, "xPos": 120.5, "yPos": -80.25, "orientation": 30}], "objects": [], "links": [], )" +
            room + R"(, "robot": {"id": 0}})"},
+      {"walkers",
+       R"({"identifier": "f walkers", "humans": [{"id": 1, "xPos": 120, "yPos": -80, "orientation": 30, "vx": 50, "vy": -86.6}, {"id": 2, "xPos": -60, "yPos": 40, "orientation": 0, "vy": -120}, {"id": 3, "xPos": 0, "yPos": -200, "orientation": 0, "vx": 0, "vy": 0}], "objects": [], "links": [], )" +
+           room + R"(, "robot": {"id": 0}})"},
       {"pair_talking",
        R"({"identifier": "f pair", "score": 41.5, "humans": [{"id": 3, "xPos": -40, "yPos": -150, "orientation": 90}, {"id": 4, "xPos": 40, "yPos": -150, "orientation": -90}], "objects": [], "links": [[3, 4, "interact"], [4, 3, "interact"]], )" +
            room + R"(, "robot": {"id": 0}})"},
@@ -231,6 +237,8 @@ int makeSeeds(const std::filesystem::path& dir) {
       {"err_truncated", R"({"identifier": "t", "humans": [{"id": 1, "xPos": )"},
       {"err_missing_ypos", R"({"humans": [{"id": 1, "xPos": 0, "orientation": 0}]})"},
       {"err_string_number", R"({"humans": [{"id": 1, "xPos": "0", "yPos": 0, "orientation": 0}]})"},
+      {"err_velocity_type",
+       R"({"humans": [{"id": 1, "xPos": 0, "yPos": 0, "orientation": 0, "vx": "fast"}]})"},
       {"err_id_fraction", R"({"humans": [{"id": 1.5, "xPos": 0, "yPos": 0, "orientation": 0}]})"},
       {"err_id_range",
        R"({"objects": [{"id": 2147483648, "xPos": 0, "yPos": 0, "orientation": 0}]})"},
@@ -244,6 +252,8 @@ int makeSeeds(const std::filesystem::path& dir) {
       // Validation errors (the lines parse).
       {"inv_huge_coordinate",
        R"({"humans": [{"id": 1, "xPos": 1e300, "yPos": -1e-300, "orientation": 0}]})"},
+      {"inv_fast_walker",
+       R"({"humans": [{"id": 1, "xPos": 0, "yPos": -100, "orientation": 0, "vx": 1500, "vy": -2000}]})"},
       {"inv_overflow_number",
        R"({"humans": [{"id": 1, "xPos": 1e999, "yPos": 0, "orientation": 5e307}]})"},
       {"inv_duplicate_id",

@@ -19,7 +19,8 @@ namespace sngnn2d::training {
 namespace {
 
 constexpr std::size_t kMaxTimes = 64;
-/// Iterations of the ternary and bisection searches of the wall rule: 2^-80 of a 2 s horizon.
+/// Iterations of the ternary and bisection searches of the wall rule: they narrow the horizon
+/// by (2/3)^80 (about 1e-14) and 2^-80.
 constexpr int kSearchIterations = 80;
 
 /// Union-find over human indices.
