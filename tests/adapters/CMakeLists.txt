@@ -13,3 +13,5 @@ sngnn2d_add_test(test_image_files SOURCES test_image_files.cpp
                  LIBS sngnn2d::adapters opencv_core opencv_imgcodecs)
 sngnn2d_add_test(test_render SOURCES test_render.cpp LIBS sngnn2d::adapters opencv_core opencv_imgcodecs)
 sngnn2d_add_test(test_planner_grid SOURCES test_planner_grid.cpp LIBS sngnn2d::adapters)
+# Inputs from a ROS 2 robot (adapters/include/sngnn2d/adapters/inputs/), no DDS.
+sngnn2d_add_test(test_tf_buffer SOURCES test_tf_buffer.cpp LIBS sngnn2d::adapters)
