@@ -37,7 +37,9 @@ target_compile_options(sngnn2d_build_flags INTERFACE -Wall -Wextra -Wpedantic
                        $<$<BOOL:${SNGNN2D_WERROR}>:-Werror>
                        $<$<BOOL:${SNGNN2D_NATIVE}>:-march=native>)
 if(SNGNN2D_SANITIZE)
-  target_compile_options(sngnn2d_build_flags INTERFACE -fsanitize=${SNGNN2D_SANITIZE} -fno-omit-frame-pointer -g)
+  # Line tables (-g1) are all a sanitizer report needs for file:line stack traces, at half the
+  # compile time of full debug information (scripts/sanitize.sh).
+  target_compile_options(sngnn2d_build_flags INTERFACE -fsanitize=${SNGNN2D_SANITIZE} -fno-omit-frame-pointer -g1)
   target_link_options(sngnn2d_build_flags INTERFACE -fsanitize=${SNGNN2D_SANITIZE})
   if(SNGNN2D_SANITIZE MATCHES "undefined")
     # Undefined behaviour aborts the test that hit it (by default UBSan prints and goes on).

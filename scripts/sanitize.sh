@@ -36,7 +36,12 @@ configure_and_build() {  # <build dir> <cmake args...> [-- <targets...>]
   mkdir -p "$build"
   # Warnings are errors in the normal build (scripts/test.sh); with sanitizers GCC 12 reports
   # false maybe-uninitialized and array-bounds warnings inside libstdc++ (<regex>, std::string).
+  # -O1 -g1 (line tables only): what the sanitizers' documentation suggests for usable speed and
+  # exact stack traces; it halves the compile time of -O2 -g (test_loopback.cpp under ASan: 158
+  # against 313 s on this machine kind), which is most of this stage.
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSNGNN2D_WERROR=OFF \
+        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+        -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
         -DSNGNN2D_BUILD_BENCHMARKS=OFF "$@" > "$build/configure.log" 2>&1 || {
     cat "$build/configure.log"; exit 1; }
   if [ ${#targets[@]} -gt 0 ]; then
@@ -68,10 +73,10 @@ for mode in "${modes[@]}"; do
       configure_and_build "$build" -DSNGNN2D_SANITIZE=thread -DSNGNN2D_BUILD_TRAINING=OFF \
         -DSNGNN2D_BUILD_SIM=OFF -DSNGNN2D_BUILD_TOOLS=OFF -- \
         test_component_units test_component_loopback test_component_costmap_client \
-        test_component_node test_component_faults soak_node \
+        test_component_node test_component_faults test_component_wire soak_node \
         sngnn2d_node scene_player costmap_viewer embed_component
       (cd "$build" && ctest --output-on-failure -j"$jobs" --timeout 1200 \
-         -R '^(component_|LatestQueue|Config|Messages|Loopback|CostMapClient|Node|Faults|Examples|soak)')
+         -R '^(component_|LatestQueue|Config|Messages|Loopback|CostMapClient|Node|Faults|Wire|Examples|soak)')
       ;;
     *)
       echo "sanitize: unknown mode '$mode' (asan or tsan)" >&2
