@@ -5,6 +5,10 @@
   every profile it names was loaded and stops with the profile's name otherwise.
 
   Each QoS profile exists as a data_writer and as a data_reader of the same name.
+
+  Data representation: every type in idl/ is @final and every sngnn2d endpoint announces XCDR1
+  (plain CDR). Fast DDS 2.9's XML has no element for the data representation QoS, so the library
+  sets it on each writer and reader it creates (component/src/dds_ptr.cpp); docs/qos.md says why.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -19,13 +23,23 @@
         <!-- room for a few scenes of thousands of humans (the default segment is 512 KiB) -->
         <segment_size>4194304</segment_size>
       </transport_descriptor>
+      <!-- UDP socket buffers (docs/qos.md, "Socket buffers"): the receive buffer holds the
+           largest burst a scene reader must absorb. The largest valid scene under the default
+           limits is 12.9 KB on the wire (one datagram, tests/component/test_messages.cpp), so 4 MiB
+           holds 64 robots' scenes (max_robots) five times over, and an oversized scene of up to
+           about 4 MB arrives whole and is rejected with a reason instead of being lost. The
+           kernel caps it at net.core.rmem_max (the node warns when that is smaller). -->
       <transport_descriptor>
         <transport_id>sngnn2d_udp</transport_id>
         <type>UDPv4</type>
+        <sendBufferSize>1048576</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>sngnn2d_udp_localhost</transport_id>
         <type>UDPv4</type>
+        <sendBufferSize>1048576</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>

@@ -3,6 +3,11 @@
 // component_status.cpp.
 #include "sngnn2d/component/component.hpp"
 
+#include <fastdds/rtps/transport/UDPTransportDescriptor.h>
+
+#include <algorithm>
+#include <fstream>
+
 #include "component_impl.hpp"
 #include "keyed_qos.hpp"
 #include "sngnn2d/component/qos.hpp"
@@ -64,6 +69,21 @@ void Component::Impl::createEntities() {
     registerType(participant_, dds::TypeSupport(new msg::CostMap_PubSubType()));
     registerType(participant_, dds::TypeSupport(new nav::OccupancyGrid_PubSubType()));
   }
+  // The scene types' payload counters (keyed_types.hpp), from whatever is registered now.
+  std::vector<std::string> scene_type_names = {kKeyedSceneTypeName};
+  if (!config_.ros2_namespaces.empty()) scene_type_names.push_back(kSceneTypeName);
+  for (const auto& name : scene_type_names) {
+    dds::TypeSupport type = participant_.find_type(name);
+    if (const auto* counters = dynamic_cast<const WireCounters*>(type.get())) {
+      scene_types_.push_back(type);
+      scene_wire_.push_back(counters);
+    } else {
+      logger_->warning("type '" + name + "' was registered on the participant with another " +
+                       "type support than sngnn2d's: undecodable and mismatched payloads of it " +
+                       "are not counted");
+    }
+  }
+  warnAboutSocketBuffers();
   publisher_ = makePublisher(participant_);
   subscriber_ = makeSubscriber(participant_);
 
@@ -119,6 +139,33 @@ void Component::Impl::createEntities() {
     scene_topic_ = makeTopic(participant_, t.scene, kKeyedSceneTypeName);
     scene_reader_ = makeReader(*subscriber_, *scene_topic_,
                                sizedForRobotIds(readerQos(q.scene_reader), 2), &native_listener_);
+  }
+}
+
+void Component::Impl::warnAboutSocketBuffers() {
+  const auto& transport = participant_.get_qos().transport();
+  bool udp = transport.use_builtin_transports;
+  std::uint32_t asked = transport.listen_socket_buffer_size;
+  for (const auto& d : transport.user_transports) {
+    if (auto u = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPTransportDescriptor>(d)) {
+      udp = true;
+      asked = std::max(asked, u->receiveBufferSize);
+    }
+  }
+  if (!udp) return;
+  unsigned long rmem_max = 0;
+  std::ifstream("/proc/sys/net/core/rmem_max") >> rmem_max;
+  if (asked == 0) {
+    logger_->info("the participant's UDP receive buffers are the system default (" +
+                  (rmem_max > 0 ? "at most " + std::to_string(rmem_max) + " bytes" : "unknown") +
+                  "): large scenes from UDP peers may be lost (counted in samples_lost); the "
+                  "shipped participant profiles ask for 4 MiB (docs/qos.md)");
+  } else if (rmem_max > 0 && asked > rmem_max) {
+    logger_->warning("the participant asks for UDP receive buffers of " + std::to_string(asked) +
+                     " bytes but the kernel allows " + std::to_string(rmem_max) +
+                     " (net.core.rmem_max): large scenes from UDP peers may be lost; raise it with "
+                     "sysctl -w net.core.rmem_max=" +
+                     std::to_string(asked) + " (docs/qos.md)");
   }
 }
 

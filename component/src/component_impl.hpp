@@ -5,13 +5,17 @@
 //   component_status.cpp  the counters and the Status topic
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <fastdds/dds/core/status/IncompatibleQosStatus.hpp>
+#include <fastdds/dds/core/status/SampleRejectedStatus.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -21,6 +25,7 @@
 
 #include "sngnn2d/component/component.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
+#include "sngnn2d/component/keyed_types.hpp"
 #include "sngnn2d/component/latest_queue.hpp"
 #include "sngnn2d/component/messages.hpp"
 
@@ -70,6 +75,7 @@ struct Component::Impl {
         SceneMsg sample;
         dds::SampleInfo info;
         while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+          impl_.onDelivered(info.publication_handle, info.sample_identity.sequence_number());
           if (info.valid_data) impl_.onScene(sample, ns_);
         }
       } catch (const std::exception& e) {
@@ -83,6 +89,8 @@ struct Component::Impl {
                                  const dds::SubscriptionMatchedStatus& status) override {
       try {
         impl_.onMatched(impl_.scene_writer_matches_, reader, status.current_count);
+        impl_.onWriterMatched(reader->get_topicdescription()->get_name(),
+                              status.last_publication_handle, status.current_count_change);
         impl_.logger_->info("scene reader on '" + reader->get_topicdescription()->get_name() +
                             "': " + std::to_string(status.current_count) + " writer(s) matched");
       } catch (...) {
@@ -94,6 +102,21 @@ struct Component::Impl {
       try {
         impl_.onIncompatible("scene reader", reader->get_topicdescription()->get_name(),
                              s.last_policy_id);
+      } catch (...) {
+      }
+    }
+
+    void on_sample_lost(dds::DataReader* reader, const dds::SampleLostStatus& s) override {
+      try {
+        impl_.onSampleLost(reader->get_topicdescription()->get_name(), s.total_count_change);
+      } catch (...) {
+      }
+    }
+
+    void on_sample_rejected(dds::DataReader* reader, const dds::SampleRejectedStatus& s) override {
+      try {
+        impl_.onSampleRejected(reader->get_topicdescription()->get_name(), s.last_reason,
+                               s.total_count_change);
       } catch (...) {
       }
     }
@@ -159,6 +182,9 @@ struct Component::Impl {
   dds::DataWriterQos writerQos(const std::string& profile);
   dds::DataReaderQos readerQos(const std::string& profile);
   void createEntities();
+  // Says when the participant's UDP receive buffers are the system default or larger than the
+  // kernel allows (net.core.rmem_max), so that lost scenes have a reason in the log.
+  void warnAboutSocketBuffers();
   void stop();
 
   // --- listener side (component_worker.cpp) ---------------------------------------------------
@@ -167,6 +193,16 @@ struct Component::Impl {
   void onScene(const SceneMsg& sample, const std::string& ns);
   void reject(const std::string& robot, const std::string& error);
   void onIncompatible(const std::string& who, const std::string& topic, dds::QosPolicyId_t id);
+  void onSampleLost(const std::string& topic, std::int32_t count);
+  void onSampleRejected(const std::string& topic, dds::SampleRejectedStatusKind reason,
+                        std::int32_t count);
+  // A scene writer matched (change > 0) or went (change < 0); a sample of `writer` was taken.
+  void onWriterMatched(const std::string& topic, const dds::InstanceHandle_t& writer,
+                       std::int32_t change);
+  void onDelivered(const dds::InstanceHandle_t& writer,
+                   const eprosima::fastrtps::rtps::SequenceNumber_t& sequence);
+  // Once a status tick: logs new representation mismatches and writers that stay silent.
+  void checkWire();
   // A matched-status event: `entity` now matches `current_count` remote endpoints.
   void onMatched(std::unordered_map<const void*, std::int32_t>& matches, const void* entity,
                  std::int32_t current_count);
@@ -223,6 +259,28 @@ struct Component::Impl {
   std::atomic<std::uint64_t> rejected_invalid_{0};
   std::atomic<std::uint64_t> write_failed_{0};
   std::atomic<std::uint32_t> incompatible_qos_{0};
+  std::atomic<std::uint64_t> samples_lost_{0};
+  std::atomic<std::uint64_t> samples_missing_{0};
+  std::atomic<std::uint64_t> rejected_samples_limit_{0};
+  std::atomic<std::uint64_t> rejected_instances_limit_{0};
+  std::atomic<std::uint64_t> rejected_per_instance_limit_{0};
+  // The scene type supports registered on the participant (ours: WireSafeType), whose
+  // WireCounters count the payloads they could not read; null when the application registered
+  // the type name with a type support of its own.
+  std::vector<dds::TypeSupport> scene_types_;
+  std::vector<const WireCounters*> scene_wire_;
+  std::uint64_t mismatch_logged_ = 0;  // representation_mismatch at the last checkWire (status
+                                       // thread only)
+  // Matched scene writers (by GUID): when they matched and whether a sample of theirs was taken.
+  struct WriterTrack {
+    std::string topic;
+    SteadyClock::time_point matched;
+    bool delivered = false;
+    bool reported = false;   // logged as silent
+    std::int64_t last = -1;  // sequence number of the last sample taken (-1: none yet)
+  };
+  mutable std::mutex writers_mutex_;
+  std::map<std::array<std::uint8_t, 16>, WriterTrack> scene_writers_;
   // current_count of the latest matched-status event of each scene reader / map writer (keyed by
   // the entity): Status reports their sums, what is matched now (guarded by match_mutex_).
   mutable std::mutex match_mutex_;

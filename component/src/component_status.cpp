@@ -1,7 +1,8 @@
 // Component: the counters (status()) and the Status topic (every status_period_s and on request,
-// after a rejection or an incompatible-QoS event). Matched writers and readers are the
-// current_count of each entity's latest matched-status event, summed: what is matched now, not a
-// running total of changes.
+// after a rejection, a loss or an incompatible-QoS event), and the wire checks (checkWire: payloads
+// in another data representation, matched writers that stay silent). Matched writers and readers
+// are the current_count of each entity's latest matched-status event, summed: what is matched now,
+// not a running total of changes.
 #include "component_impl.hpp"
 
 namespace sngnn2d::component {
@@ -15,24 +16,77 @@ void Component::Impl::requestStatus() {
 }
 
 void Component::Impl::statusLoop() {
-  const auto period = std::chrono::duration<double>(config_.status_period_s);
+  using Seconds = std::chrono::duration<double>;
+  const Seconds period(config_.status_period_s);
+  // The wire checks (checkWire) run at least once a second, whatever the status period.
+  const Seconds tick = config_.status_period_s > 0 ? std::min(period, Seconds(1.0)) : Seconds(1.0);
+  auto next_status = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(period);
   std::unique_lock lock(status_mutex_);
   while (!stopping_) {
-    if (config_.status_period_s > 0) {
-      status_cv_.wait_for(lock, period, [&] { return stopping_ || status_requested_; });
-    } else {
-      status_cv_.wait(lock, [&] { return stopping_ || status_requested_; });
-    }
+    status_cv_.wait_for(lock, tick, [&] { return stopping_ || status_requested_; });
     if (stopping_) break;
+    const bool periodic = config_.status_period_s > 0 && SteadyClock::now() >= next_status;
+    const bool requested = status_requested_;
     status_requested_ = false;
     lock.unlock();
     try {
-      publishStatus();
+      checkWire();
+      if (periodic || requested) {
+        if (periodic) {
+          next_status =
+              SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(period);
+        }
+        publishStatus();
+      }
     } catch (const std::exception& e) {
       logger_->error(std::string("status: ") + e.what());
     }
     lock.lock();
   }
+}
+
+void Component::Impl::checkWire() {
+  std::uint64_t mismatch = 0;
+  std::uint16_t last = 0;
+  for (const WireCounters* w : scene_wire_) {
+    mismatch += w->representation_mismatch;
+    if (w->representation_mismatch > 0) last = w->last_representation;
+  }
+  if (mismatch > mismatch_logged_) {
+    logger_->error(std::to_string(mismatch - mismatch_logged_) + " scene payload(s) in " +
+                   wireRepresentationName(last) +
+                   " could not be read: the node reads XCDR1 (plain CDR) only. The writer's types "
+                   "are not @final or its data representation QoS says XCDR2; generate them from "
+                   "idl/ (all @final) or set XCDR1 (idl/README.md, docs/qos.md)");
+    mismatch_logged_ = mismatch;
+    requestStatus();
+  }
+  if (config_.silent_writer_s <= 0) return;
+  const auto limit = std::chrono::duration_cast<SteadyClock::duration>(
+      std::chrono::duration<double>(config_.silent_writer_s));
+  const auto now = SteadyClock::now();
+  std::vector<std::string> silent;
+  {
+    std::lock_guard lock(writers_mutex_);
+    for (auto& [guid, w] : scene_writers_) {
+      if (w.delivered || w.reported || now - w.matched < limit) continue;
+      w.reported = true;
+      silent.push_back(w.topic);
+    }
+  }
+  for (const auto& topic : silent) {
+    const std::string text = "a scene writer on '" + topic + "' matched " +
+                             std::to_string(config_.silent_writer_s) +
+                             " s ago and has delivered no readable sample";
+    logger_->warning(text +
+                     (mismatch > 0 ? ": payloads in another data representation were seen"
+                                   : ": it is idle, or what it sends is lost (samples_lost), "
+                                     "unreadable (undecodable), or never sent because its data "
+                                     "representation is not XCDR1 (a Cyclone DDS writer offering "
+                                     "XCDR2 only matches and sends nothing)") +
+                     "; docs/qos.md");
+  }
+  if (!silent.empty()) requestStatus();
 }
 
 void Component::Impl::publishStatus() {
@@ -60,6 +114,14 @@ void Component::Impl::publishStatus() {
   m.inference_p50_us(s.inference_p50_us);
   m.inference_p99_us(s.inference_p99_us);
   m.write_failed(s.write_failed);
+  m.samples_lost(s.samples_lost);
+  m.samples_missing(s.samples_missing);
+  m.rejected_samples_limit(s.rejected_samples_limit);
+  m.rejected_instances_limit(s.rejected_instances_limit);
+  m.rejected_samples_per_instance_limit(s.rejected_samples_per_instance_limit);
+  m.undecodable(s.undecodable);
+  m.representation_mismatch(s.representation_mismatch);
+  m.silent_scene_writers(s.silent_scene_writers);
   status_writer_->write(&m);
 }
 
@@ -100,6 +162,24 @@ StatusSnapshot Component::Impl::snapshot() const {
   s.inference_p50_us = inference_.quantile(0.5);
   s.inference_p99_us = inference_.quantile(0.99);
   s.write_failed = write_failed_;
+  s.samples_lost = samples_lost_;
+  s.samples_missing = samples_missing_;
+  s.rejected_samples_limit = rejected_samples_limit_;
+  s.rejected_instances_limit = rejected_instances_limit_;
+  s.rejected_samples_per_instance_limit = rejected_per_instance_limit_;
+  for (const WireCounters* w : scene_wire_) {
+    s.undecodable += w->undecodable;
+    s.representation_mismatch += w->representation_mismatch;
+  }
+  if (config_.silent_writer_s > 0) {
+    const auto limit = std::chrono::duration_cast<SteadyClock::duration>(
+        std::chrono::duration<double>(config_.silent_writer_s));
+    const auto now = SteadyClock::now();
+    std::lock_guard lock(writers_mutex_);
+    for (const auto& [guid, w] : scene_writers_) {
+      if (!w.delivered && now - w.matched >= limit) ++s.silent_scene_writers;
+    }
+  }
   return s;
 }
 

@@ -70,6 +70,91 @@ void Component::Impl::onIncompatible(const std::string& who, const std::string& 
   requestStatus();
 }
 
+void Component::Impl::onSampleLost(const std::string& topic, std::int32_t count) {
+  if (count <= 0) return;
+  samples_lost_ += static_cast<std::uint64_t>(count);
+  logger_->warning("scene reader on '" + topic + "': " + std::to_string(count) +
+                   " sample(s) lost before reaching the node (" +
+                   std::to_string(samples_lost_.load()) +
+                   " so far; over UDP usually a full socket receive buffer, docs/qos.md)");
+  requestStatus();
+}
+
+void Component::Impl::onSampleRejected(const std::string& topic,
+                                       dds::SampleRejectedStatusKind reason, std::int32_t count) {
+  if (count <= 0) return;
+  const auto n = static_cast<std::uint64_t>(count);
+  const char* limit = "max_samples";
+  switch (reason) {
+    case dds::REJECTED_BY_INSTANCES_LIMIT:
+      rejected_instances_limit_ += n;
+      limit = "max_instances";
+      break;
+    case dds::REJECTED_BY_SAMPLES_PER_INSTANCE_LIMIT:
+      rejected_per_instance_limit_ += n;
+      limit = "max_samples_per_instance";
+      break;
+    case dds::REJECTED_BY_SAMPLES_LIMIT:
+    case dds::NOT_REJECTED:  // not a reason Fast DDS gives with a count; counted as samples
+      rejected_samples_limit_ += n;
+      break;
+  }
+  logger_->warning("scene reader on '" + topic + "': " + std::to_string(count) +
+                   " sample(s) rejected by the reader's resource limits (" + limit +
+                   "; docs/robustness.md)");
+  requestStatus();
+}
+
+namespace {
+std::array<std::uint8_t, 16> handleKey(const dds::InstanceHandle_t& h) {
+  std::array<std::uint8_t, 16> key{};
+  for (std::size_t i = 0; i < key.size(); ++i) key[i] = h.value[static_cast<unsigned>(i)];
+  return key;
+}
+}  // namespace
+
+void Component::Impl::onWriterMatched(const std::string& topic, const dds::InstanceHandle_t& writer,
+                                      std::int32_t change) {
+  if (change == 0) return;
+  std::lock_guard lock(writers_mutex_);
+  if (change > 0) {
+    scene_writers_.try_emplace(handleKey(writer), WriterTrack{topic, SteadyClock::now()});
+  } else {
+    scene_writers_.erase(handleKey(writer));
+  }
+}
+
+// Each writer numbers its samples 1, 2, 3...: a jump from the last one taken to this one is the
+// count of samples that never reached us. Fast DDS 2.9 reports none of them for a best-effort
+// reader when a fragmented sample misses fragments (measured: Wire.*SmallSocketBuffers*), nor when
+// a keep-last history replaced one before it was taken. The first sample of a writer only sets the
+// mark (what it wrote before matching is not ours); older or repeated numbers are ignored.
+void Component::Impl::onDelivered(const dds::InstanceHandle_t& writer,
+                                  const eprosima::fastrtps::rtps::SequenceNumber_t& sequence) {
+  const std::int64_t seq = sequence == eprosima::fastrtps::rtps::SequenceNumber_t::unknown()
+                               ? -1
+                               : static_cast<std::int64_t>(sequence.to64long());
+  std::uint64_t missing = 0;
+  {
+    std::lock_guard lock(writers_mutex_);
+    auto it = scene_writers_.find(handleKey(writer));
+    if (it == scene_writers_.end()) return;
+    WriterTrack& w = it->second;
+    w.delivered = true;
+    if (seq < 0) return;
+    if (w.last >= 0 && seq > w.last + 1) missing = static_cast<std::uint64_t>(seq - w.last - 1);
+    if (seq > w.last) w.last = seq;
+  }
+  if (missing > 0) {
+    samples_missing_ += missing;
+    logger_->warning(std::to_string(missing) + " scene sample(s) of a writer never reached the " +
+                     "node (" + std::to_string(samples_missing_.load()) +
+                     " so far: lost on the way, e.g. fragments a full UDP receive buffer dropped, "
+                     "or replaced in the reader's history; docs/qos.md, \"Socket buffers\")");
+    requestStatus();
+  }
+}
+
 template void Component::Impl::onScene(const msg::KeyedScene_&, const std::string&);
 template void Component::Impl::onScene(const msg::Scene_&, const std::string&);
 

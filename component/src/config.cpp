@@ -96,12 +96,12 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
     fail(where, "not valid YAML: " + e.msg);
   }
   if (root.IsNull()) return;  // an empty file changes nothing
-  checkKeys(
-      root,
-      {"model", "domain", "qos_files", "log_level", "node_name", "threads", "max_robots",
-       "max_robot_ids", "ownership_strength", "scene_expiry_s", "status_period_s", "robot_frame",
-       "native_input", "ros2_namespaces", "topics", "qos", "outputs", "limits"},
-      where, "");
+  checkKeys(root,
+            {"model", "domain", "qos_files", "log_level", "node_name", "threads", "max_robots",
+             "max_robot_ids", "ownership_strength", "scene_expiry_s", "status_period_s",
+             "silent_writer_s", "robot_frame", "native_input", "ros2_namespaces", "topics", "qos",
+             "outputs", "limits"},
+            where, "");
   // Relative paths in the file are relative to the file's folder.
   const auto base = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
   auto resolve = [&](const std::string& p) {
@@ -128,6 +128,7 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
   read(root, "ownership_strength", c.ownership_strength, where, "");
   read(root, "scene_expiry_s", c.scene_expiry_s, where, "");
   read(root, "status_period_s", c.status_period_s, where, "");
+  read(root, "silent_writer_s", c.silent_writer_s, where, "");
   read(root, "robot_frame", c.robot_frame, where, "");
   read(root, "native_input", c.native_input, where, "");
   read(root, "ros2_namespaces", c.ros2_namespaces, where, "");
@@ -190,6 +191,8 @@ void validate(const ComponentConfig& c) {
               c.scene_expiry_s, "must be finite and >= 0 (0 disables expiry)");
   check::that(std::isfinite(c.status_period_s) && c.status_period_s >= 0, where, "status_period_s",
               c.status_period_s, "must be finite and >= 0 (0: only on rejections)");
+  check::that(std::isfinite(c.silent_writer_s) && c.silent_writer_s >= 0, where, "silent_writer_s",
+              c.silent_writer_s, "must be finite and >= 0 (0 disables the check)");
   if (c.robot_frame.empty()) fail(where, "robot_frame is empty");
   const std::pair<const char*, const std::string*> topics[] = {
       {"topics.scene", &c.topics.scene},

@@ -83,9 +83,28 @@ TopicPtr makeTopic(dds::DomainParticipant& participant, const std::string& name,
   return TopicPtr(t, TopicDeleter{true});
 }
 
+namespace {
+// Every sngnn2d type is @final and every endpoint says XCDR1 (plain CDR) explicitly
+// (docs/qos.md, "Data representation"): Fast DDS 2.9's XML profiles have no element for it, so it
+// is set here unless the caller chose a representation. Announced in discovery, it lets a peer
+// that offers XCDR2 only see an incompatible data representation instead of matching silently.
+void setXcdr1IfUnset(dds::DataRepresentationQosPolicy& policy) {
+  if (policy.m_value.empty()) policy.m_value.push_back(dds::XCDR_DATA_REPRESENTATION);
+}
+dds::DataWriterQos withExplicitRepresentation(dds::DataWriterQos qos) {
+  setXcdr1IfUnset(qos.representation());
+  return qos;
+}
+dds::DataReaderQos withExplicitRepresentation(dds::DataReaderQos qos) {
+  setXcdr1IfUnset(qos.type_consistency().representation);  // Fast DDS 2.9 keeps it there
+  return qos;
+}
+}  // namespace
+
 WriterPtr makeWriter(dds::Publisher& publisher, dds::Topic& topic, const dds::DataWriterQos& qos,
                      dds::DataWriterListener* listener) {
-  dds::DataWriter* w = publisher.create_datawriter(&topic, qos, listener);
+  dds::DataWriter* w =
+      publisher.create_datawriter(&topic, withExplicitRepresentation(qos), listener);
   if (w == nullptr) {
     throw DdsError("makeWriter: Fast DDS could not create a writer on '" + topic.get_name() +
                    "' (inconsistent QoS?)");
@@ -95,7 +114,8 @@ WriterPtr makeWriter(dds::Publisher& publisher, dds::Topic& topic, const dds::Da
 
 ReaderPtr makeReader(dds::Subscriber& subscriber, dds::Topic& topic, const dds::DataReaderQos& qos,
                      dds::DataReaderListener* listener) {
-  dds::DataReader* r = subscriber.create_datareader(&topic, qos, listener);
+  dds::DataReader* r =
+      subscriber.create_datareader(&topic, withExplicitRepresentation(qos), listener);
   if (r == nullptr) {
     throw DdsError("makeReader: Fast DDS could not create a reader on '" + topic.get_name() +
                    "' (inconsistent QoS?)");

@@ -47,6 +47,13 @@ if(TARGET scene_player AND TARGET costmap_viewer)
   add_dependencies(test_component_node scene_player costmap_viewer)
 endif()
 
+# Bad traffic from a UDP-only peer to the node as a process: oversized scenes rejected or counted
+# as lost, the next answered, RSS bounded (test_wire.cpp).
+sngnn2d_component_dds_test(test_component_wire
+  SOURCES test_wire.cpp
+  LIBS sngnn2d::component)
+add_dependencies(test_component_wire sngnn2d_node)
+
 # Faults with real processes: publisher and node killed and restarted, damaged model files, a
 # second node on the same topics (test_faults.cpp).
 sngnn2d_component_dds_test(test_component_faults

@@ -52,6 +52,7 @@ class Process {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
   }
   void signal(int sig) { kill(pid_, sig); }
+  pid_t pid() const { return pid_; }
   /// Waits until the output contains `text`.
   bool waitForOutput(const std::string& text, std::chrono::milliseconds timeout = 20s) const {
     return waitUntil([&] { return output().find(text) != std::string::npos; }, timeout);

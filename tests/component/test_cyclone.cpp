@@ -8,7 +8,11 @@
 #include <dds/dds.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "dds_test_util.hpp"
 #include "matrix_compare.hpp"
@@ -69,9 +73,75 @@ class CycloneParticipant {
     return r;
   }
 
+  // A best-effort writer; `representation`: what its data representation QoS offers (XCDR1 is
+  // what Cyclone uses for @final types when the QoS says nothing).
+  dds_entity_t writer(const dds_topic_descriptor_t* type, const char* topic,
+                      std::optional<dds_data_representation_id_t> representation = {}) {
+    const dds_entity_t t = dds_create_topic(participant_, type, topic, nullptr, nullptr);
+    if (t < 0) return t;
+    dds_qos_t* qos = dds_create_qos();
+    dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+    if (representation) dds_qset_data_representation(qos, 1, &*representation);
+    const dds_entity_t w = dds_create_writer(participant_, t, qos, nullptr);
+    dds_delete_qos(qos);
+    return w;
+  }
+
  private:
   dds_entity_t domain_ = -1;
   dds_entity_t participant_ = -1;
+};
+
+bool cyclonePublicationMatched(dds_entity_t writer) {
+  return waitUntil([&] {
+    dds_publication_matched_status_t st{};
+    return dds_get_publication_matched_status(writer, &st) == DDS_RETCODE_OK &&
+           st.current_count > 0;
+  });
+}
+
+// A Cyclone Scene_ sample built from our message, owning its buffers (idlc's C mapping: bounded
+// strings are arrays, strings char*, sequences {_maximum, _length, _buffer, _release}).
+class CycloneScene {
+ public:
+  explicit CycloneScene(const comp::msg::Scene_& m) : frame_id_(m.header().frame_id()) {
+    for (const auto& h : m.humans())
+      humans_.push_back({h.id(), h.x(), h.y(), h.yaw(), h.vx(), h.vy()});
+    for (const auto& o : m.objects()) objects_.push_back({o.id(), o.x(), o.y(), o.yaw()});
+    for (const auto& p : m.walls().points()) points_.push_back({p.x(), p.y(), p.z()});
+    for (const auto& i : m.interactions()) interactions_.push_back({i.a(), i.b()});
+    sample_.header.stamp.sec = m.header().stamp().sec();
+    sample_.header.stamp.nanosec = m.header().stamp().nanosec();
+    sample_.header.frame_id = frame_id_.data();
+    std::snprintf(sample_.robot_id, sizeof sample_.robot_id, "%s", m.robot_id().c_str());
+    const auto& pose = m.robot_pose();
+    sample_.robot_pose.position = {pose.position().x(), pose.position().y(), pose.position().z()};
+    sample_.robot_pose.orientation = {pose.orientation().x(), pose.orientation().y(),
+                                      pose.orientation().z(), pose.orientation().w()};
+    point(sample_.humans, humans_);
+    point(sample_.objects, objects_);
+    point(sample_.walls.points, points_);
+    point(sample_.interactions, interactions_);
+    sample_.sequence_number = m.sequence_number();
+  }
+  CycloneScene(const CycloneScene&) = delete;
+  CycloneScene& operator=(const CycloneScene&) = delete;
+  const sngnn2d_msgs_msg_dds__Scene_* get() const { return &sample_; }
+
+ private:
+  template <typename Seq, typename T>
+  static void point(Seq& s, std::vector<T>& v) {
+    s._maximum = s._length = static_cast<std::uint32_t>(v.size());
+    s._buffer = v.empty() ? nullptr : v.data();
+    s._release = false;
+  }
+
+  std::string frame_id_;
+  std::vector<sngnn2d_msgs_msg_dds__Human_> humans_;
+  std::vector<sngnn2d_msgs_msg_dds__Object_> objects_;
+  std::vector<geometry_msgs_msg_dds__Point32_> points_;
+  std::vector<sngnn2d_msgs_msg_dds__Interaction_> interactions_;
+  sngnn2d_msgs_msg_dds__Scene_ sample_{};
 };
 
 bool cycloneMatched(dds_entity_t reader) {
@@ -232,6 +302,132 @@ TEST(CrossVendor, DeletedCycloneParticipantLeavesTheNodesMatchedCountAtOnce) {
       << "a deleted Cyclone participant's reader is still counted after 3 s";
   std::cout << "deleted Cyclone participant left matched_map_readers after " << took->count()
             << " ms\n";
+}
+
+// --- Cyclone writes the scenes -----------------------------------------------------------------
+// A Cyclone DDS application publishes Scene_ on rt/robot1/scene (its own idlc types, UDP on
+// loopback): good scenes are answered with the right map, bad ones are rejected with the field
+// named and counted, and the next good one is answered. A Cyclone writer that offers XCDR2 only
+// (what types that are not @final get from idlc) is not silent: the node says so.
+
+namespace cyclone_writer {
+
+constexpr int kDomain = kDomainBase + 7;  // 78, 79
+
+comp::ComponentConfig ros2Config() {
+  comp::ComponentConfig config = testConfig();
+  config.native_input = false;
+  config.ros2_namespaces = {"robot1"};
+  config.outputs.ros2_costmap_raw = true;
+  return config;
+}
+
+}  // namespace cyclone_writer
+
+TEST(CrossVendor, CycloneWriterGoodAndBadScenesAreAnsweredOrRejectedAndCounted) {
+  loadTestQos();
+  auto node_participant = testParticipant(cyclone_writer::kDomain);
+  comp::Component node(*node_participant, cyclone_writer::ros2Config(), testEngine(), testLogger());
+  auto app = testParticipant(cyclone_writer::kDomain);
+  TestReader<comp::msg::CostMap_PubSubType> maps(*app, "rt/robot1/costmap_raw",
+                                                 "sngnn2d_ros2_default");
+  CycloneParticipant cyclone(cyclone_writer::kDomain);
+  ASSERT_TRUE(cyclone.ok()) << "Cyclone DDS could not create its participant";
+  const dds_entity_t writer = cyclone.writer(&sngnn2d_msgs_msg_dds__Scene__desc, "rt/robot1/scene");
+  ASSERT_GT(writer, 0);
+  ASSERT_TRUE(cyclonePublicationMatched(writer)) << "Cyclone's writer never matched the node";
+  ASSERT_TRUE(maps.waitForMatch());
+  ASSERT_TRUE(waitUntil([&] { return node.status().matched_scene_writers >= 1; }));
+
+  // Best effort: resend a good scene until its map comes.
+  auto answered = [&](const comp::msg::Scene_& m) {
+    const CycloneScene sample(m);
+    for (int attempt = 0; attempt < 10; ++attempt) {
+      if (dds_write(writer, sample.get()) != DDS_RETCODE_OK) return false;
+      auto got = maps.waitFor(
+          [&](const auto& c) { return c.sequence_number() == m.sequence_number(); }, 1s);
+      if (got) {
+        EXPECT_EQ(got->robot_id().to_string(), "robot1");
+        EXPECT_TRUE(matricesNear(comp::costFromMsg(*got), expectedCost(m), 1e-6));
+        return true;
+      }
+    }
+    return false;
+  };
+  ASSERT_TRUE(answered(sceneMsg<comp::msg::Scene_>(makeScene(1), "", 1)));
+
+  struct Bad {
+    const char* what;
+    std::function<void(comp::msg::Scene_&)> spoil;
+  };
+  const std::vector<Bad> bad = {
+      {"humans[0].x", [](auto& m) { m.humans()[0].x(std::nan("")); }},
+      {"interactions[0]", [](auto& m) { m.interactions()[0].b(999); }},
+      {"room", [](auto& m) { m.walls().points().resize(2); }},
+  };
+  std::uint32_t seq = 10;
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    auto m = sceneMsg<comp::msg::Scene_>(makeScene(2), "", ++seq);
+    bad[i].spoil(m);
+    const CycloneScene sample(m);
+    ASSERT_EQ(dds_write(writer, sample.get()), DDS_RETCODE_OK);
+    ASSERT_TRUE(waitUntil([&] { return node.status().rejected_invalid == i + 1; }))
+        << bad[i].what << ": not rejected (rejected_invalid " << node.status().rejected_invalid
+        << ", samples_lost " << node.status().samples_lost << ")";
+    const auto s = node.status();
+    EXPECT_NE(s.last_error.find(bad[i].what), std::string::npos) << s.last_error;
+    EXPECT_EQ(s.last_error_robot_id, "robot1");
+    ASSERT_TRUE(answered(sceneMsg<comp::msg::Scene_>(makeScene(3), "", ++seq)))
+        << "the good scene after '" << bad[i].what << "' was not answered";
+  }
+  const auto s = node.status();
+  EXPECT_EQ(s.rejected_invalid, bad.size());
+  EXPECT_EQ(s.representation_mismatch, 0u);
+  EXPECT_EQ(s.undecodable, 0u);
+}
+
+// Measured with Fast DDS 2.9 and Cyclone 0.10: the XCDR2-only writer matches the node's reader
+// (matched_scene_writers 1) and Fast DDS raises no incompatible-QoS event, but Cyclone sees the
+// node's XCDR1 reader as incompatible and sends it nothing. The node can only notice the silence:
+// silent_scene_writers counts it after silent_writer_s and the log says why it may be.
+TEST(CrossVendor, CycloneWriterOfferingOnlyXcdr2IsNotSilent) {
+  loadTestQos();
+  auto node_participant = testParticipant(cyclone_writer::kDomain + 1);
+  comp::ComponentConfig config = cyclone_writer::ros2Config();
+  config.silent_writer_s = 1.0;
+  comp::Component node(*node_participant, config, testEngine(), testLogger());
+  CycloneParticipant cyclone(cyclone_writer::kDomain + 1);
+  ASSERT_TRUE(cyclone.ok()) << "Cyclone DDS could not create its participant";
+  const dds_entity_t writer = cyclone.writer(&sngnn2d_msgs_msg_dds__Scene__desc, "rt/robot1/scene",
+                                             DDS_DATA_REPRESENTATION_XCDR2);
+  ASSERT_GT(writer, 0);
+  const CycloneScene sample(sceneMsg<comp::msg::Scene_>(makeScene(1), "", 1));
+  const bool visible = waitUntil([&] {
+    dds_write(writer, sample.get());
+    const auto s = node.status();
+    return s.incompatible_qos > 0 || s.representation_mismatch > 0 || s.silent_scene_writers > 0;
+  });
+  const auto s = node.status();
+  dds_offered_incompatible_qos_status_t cyclone_side{};
+  dds_get_offered_incompatible_qos_status(writer, &cyclone_side);
+  std::cout << "XCDR2-only Cyclone writer: node incompatible_qos " << s.incompatible_qos
+            << ", representation_mismatch " << s.representation_mismatch
+            << ", matched_scene_writers " << s.matched_scene_writers << ", silent_scene_writers "
+            << s.silent_scene_writers << ", received " << s.received
+            << "; Cyclone's writer: offered-incompatible events " << cyclone_side.total_count
+            << " (last policy id " << cyclone_side.last_policy_id << ")\n";
+  EXPECT_TRUE(visible) << "an XCDR2-only writer went unnoticed";
+  EXPECT_EQ(s.received, 0u);
+  EXPECT_EQ(s.silent_scene_writers, 1u);
+
+  // The same writer offering XCDR1 (what @final types get by default) is answered and not silent.
+  const dds_entity_t good = cyclone.writer(&sngnn2d_msgs_msg_dds__Scene__desc, "rt/robot1/scene");
+  ASSERT_GT(good, 0);
+  ASSERT_TRUE(waitUntil([&] {
+    dds_write(good, sample.get());
+    return node.status().published > 0;
+  }));
+  EXPECT_EQ(node.status().silent_scene_writers, 1u) << "only the XCDR2 writer is silent";
 }
 
 }  // namespace

@@ -436,6 +436,51 @@ TEST(Loopback, RobotIdsBeyondMaxRobotIdsAreCountedAndKnownRobotsStillServed) {
       << rig.node.status().published;
 }
 
+// A robot id beyond what the native scene reader holds (2 x max_robot_ids instances) is refused
+// by Fast DDS before the node sees it. Fast DDS 2.9 raises no sample-rejected event for it
+// (measured: rejected_instances_limit stays 0), so it shows as a gap in the writer's sequence
+// numbers (samples_missing) once the writer's next sample arrives; known robots are still
+// answered.
+TEST(Loopback, SceneReaderInstanceLimitRejectionsAreCounted) {
+  comp::ComponentConfig config = testConfig();
+  config.max_robots = 2;
+  config.max_robot_ids = 2;  // the scene reader holds 4 instances, the map writer 2
+  config.qos.costmap_writer = "sngnn2d_reliable";
+  Rig rig(kDomainBase + 15, config, fleetOptions("sngnn2d_reliable"));
+  ASSERT_TRUE(rig.matched());
+  auto send = [&](const std::string& robot, std::uint32_t seq) {
+    rig.client.publish(sceneMsg<comp::msg::KeyedScene_>(makeScene(0), robot, seq));
+  };
+  // Four ids, one at a time: a and b answered, c and d received (their maps refused by the
+  // writer's instance limit: write_failed).
+  int done = 0;
+  for (const char* robot : {"a", "b", "c", "d"}) {
+    ASSERT_NO_THROW(send(robot, 1));
+    ++done;
+    ASSERT_TRUE(waitUntil([&] {
+      const auto s = rig.node.status();
+      return s.published + s.write_failed == static_cast<std::uint64_t>(done);
+    })) << robot;
+  }
+  ASSERT_NO_THROW(send("e", 1));  // a fifth instance: the reader refuses it
+  ASSERT_NO_THROW(send("a", 2));
+  EXPECT_TRUE(rig.client.waitFor(2, 10s, "a").has_value());
+  const auto refused = [&] {
+    const auto s = rig.node.status();
+    return s.rejected_instances_limit + s.samples_missing;
+  };
+  EXPECT_TRUE(waitUntil([&] { return refused() >= 1; }))
+      << "the refused robot id vanished uncounted: rejected_instances_limit "
+      << rig.node.status().rejected_instances_limit << ", samples_missing "
+      << rig.node.status().samples_missing;
+  const auto s = rig.node.status();
+  std::cout << "instance limit: rejected_instances_limit " << s.rejected_instances_limit
+            << ", samples_missing " << s.samples_missing << ", received " << s.received
+            << ", published " << s.published << ", write_failed " << s.write_failed << "\n";
+  EXPECT_EQ(s.received, 5u);  // a, b, c, d, a
+  EXPECT_EQ(s.rejected_invalid, 0u);
+}
+
 // Two nodes on the same topics with exclusive ownership (hot standby): a reader with the exclusive
 // profile takes each robot's maps from the strongest node only; when that node stops, the other's
 // maps arrive. (With the default shared ownership both answer: Faults.SecondNode*.)

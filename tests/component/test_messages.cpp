@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <iostream>
+
+#include "sngnn2d/component/config.hpp"
 #include "sngnn2d/component/messages.hpp"
 #include "sngnn2d/errors.hpp"
 
@@ -137,6 +140,58 @@ TEST(Messages, KeyHashIsZeroPaddedWhateverCameBefore) {
   fixed.getKey(&s, &g, false);
   EXPECT_EQ(bytesOf(g), fresh);
   EXPECT_NE(bytesOf(h), fresh) << "fastddsgen's getKey is fixed: keyed_types.hpp may go";
+}
+
+// The largest scene the default limits accept, on the wire: what the UDP socket buffers of the
+// shipped profiles are sized from (qos/sngnn2d_qos.xml, docs/qos.md). It fits one UDP datagram, so
+// a valid scene is never fragmented.
+TEST(Messages, LargestValidSceneFitsOneDatagram) {
+  const SceneLimits limits;
+  msg::Scene_ m;
+  m.header().frame_id(std::string(kMaxFrameIdLength, 'f'));
+  m.robot_id(std::string(kMaxRobotIdLength, 'r'));
+  m.robot_pose().orientation(quaternionFromYaw(0.0));
+  m.humans(std::vector<msg::Human_>(limits.max_humans));
+  m.objects(std::vector<msg::Object_>(limits.max_objects));
+  m.walls().points(std::vector<geo::Point32_>(limits.max_room_points));
+  m.interactions(std::vector<msg::Interaction_>(limits.max_interactions));
+  ScenePubSubType type;
+  const std::uint32_t bytes = type.getSerializedSizeProvider(&m)();
+  std::cout << "largest valid Scene_ under the default limits: " << bytes << " bytes\n";
+  EXPECT_LT(bytes, 64000u) << "a valid scene no longer fits one UDP datagram: resize the socket "
+                              "buffers in qos/sngnn2d_qos.xml and docs/qos.md";
+  EXPECT_GT(bytes, 10000u);
+}
+
+// A payload in another data representation than XCDR1 is counted as a mismatch (with its
+// identifier), a truncated XCDR1 one as undecodable; neither throws, both are refused.
+TEST(Messages, WireTypeCountsRepresentationMismatchesAndUndecodablePayloads) {
+  ScenePubSubType type;
+  msg::Scene_ m;
+  m.robot_id("r1");
+  m.humans(std::vector<msg::Human_>(3));
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&m)());
+  ASSERT_TRUE(type.serialize(&m, &payload));
+  msg::Scene_ out;
+  ASSERT_TRUE(type.deserialize(&payload, &out));
+  EXPECT_EQ(out.humans().size(), 3u);
+  EXPECT_EQ(type.representation_mismatch.load(), 0u);
+  EXPECT_EQ(type.undecodable.load(), 0u);
+
+  payload.data[1] = 0x09;  // D_CDR2_LE: what an appendable type from Cyclone's idlc sends
+  EXPECT_FALSE(type.deserialize(&payload, &out));
+  EXPECT_EQ(type.representation_mismatch.load(), 1u);
+  EXPECT_EQ(type.last_representation.load(), 0x0009);
+  EXPECT_EQ(wireRepresentationName(type.last_representation),
+            "XCDR2 delimited, little endian (0x0009)");
+
+  payload.data[1] = 0x01;
+  payload.length = 12;  // XCDR1, but cut inside the header
+  EXPECT_FALSE(type.deserialize(&payload, &out));
+  EXPECT_EQ(type.undecodable.load(), 1u);
+  EXPECT_EQ(type.representation_mismatch.load(), 1u);
+  EXPECT_EQ(wireRepresentationName(0x0001), "XCDR1 plain CDR, little endian (0x0001)");
+  EXPECT_EQ(wireRepresentationName(0x0042), "unknown representation (0x0042)");
 }
 
 TEST(Messages, CostMapRoundTripKeepsTheCellOrder) {

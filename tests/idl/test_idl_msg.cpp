@@ -10,6 +10,7 @@
 // and compared field by field; a mismatch names the struct, the field and both spellings.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +39,7 @@ struct Field {
 struct Type {
   std::vector<Field> fields;
   std::vector<Field> constants;
+  std::vector<std::string> annotations;  // of the struct itself ("final", "extensibility")
 };
 
 std::string readText(const fs::path& path) {
@@ -216,10 +218,12 @@ class IdlParser {
     if (peek() != text) fail("expected '" + text + "', found '" + peek() + "'");
     ++pos_;
   }
-  void annotations() {  // @final, @key, @extensibility(FINAL), @default(value=1): skipped
+  // @final, @key, @extensibility(FINAL), @default(value=1): their names (arguments skipped).
+  std::vector<std::string> annotations() {
+    std::vector<std::string> names;
     while (peek() == "@") {
       ++pos_;
-      next();
+      names.push_back(next());
       if (peek() == "(") {
         int depth = 0;
         do {
@@ -228,6 +232,7 @@ class IdlParser {
         } while (depth > 0);
       }
     }
+    return names;
   }
   static std::string join(const std::vector<std::string>& scope, const std::string& name) {
     std::string out;
@@ -236,7 +241,7 @@ class IdlParser {
   }
 
   void definition(std::vector<std::string>& scope, std::map<std::string, Type>& types) {
-    annotations();
+    const std::vector<std::string> annotated = annotations();
     const std::string word = next();
     if (word == "module") {
       scope.push_back(next());
@@ -249,6 +254,7 @@ class IdlParser {
       if (types.count(name) && !types[name].fields.empty()) fail("struct " + name + " twice");
       expect("{");
       Type& type = types[name];
+      type.annotations = annotated;
       while (peek() != "}") {
         annotations();
         const std::string spelled = typeSpec(scope);
@@ -432,6 +438,20 @@ TEST(IdlMsg, EveryMsgFileMatchesItsIdlStruct) {
         checkMsgAgainstIdl("sngnn2d_msgs", name, readText(file), file.string());
     EXPECT_TRUE(errors.empty()) << file.filename().string()
                                 << " vs sngnn2d_msgs::msg::dds_::" << name << "_:" << errors;
+  }
+}
+
+// The wire form is explicit for every vendor's compiler (docs/qos.md, "Data representation"):
+// idlc writes @final types in XCDR1, which Fast DDS 2.9 reads; an unannotated type follows the
+// compiler's default extensibility, which idlc announces will become appendable (XCDR2).
+TEST(IdlMsg, EveryIdlStructIsFinal) {
+  const auto& types = idlTypes();
+  ASSERT_GE(types.size(), 20u);
+  for (const auto& [name, type] : types) {
+    if (type.fields.empty()) continue;  // a module's constants
+    const bool final_ = std::find(type.annotations.begin(), type.annotations.end(), "final") !=
+                        type.annotations.end();
+    EXPECT_TRUE(final_) << "struct " << name << " is not annotated @final";
   }
 }
 

@@ -731,7 +731,8 @@ void checkPromises(const Options& o, Run& run, Verdict& verdict) {
           static_cast<double>(run.lost) / static_cast<double>(std::max<std::uint64_t>(run.sent, 1));
       const std::string text = std::to_string(run.lost) + " scene(s) (" + fixed(100.0 * f, 3) +
                                " %) sent but never received by the node (best-effort, keep-last-1 "
-                               "reader: replaced or dropped in transport)";
+                               "reader: replaced or dropped in transport; the node counted " +
+                               std::to_string(s.samples_lost()) + " as lost)";
       if (f > o.max_lost_fraction) {
         verdict.fail(text + ", above --max-lost-fraction " + fixed(o.max_lost_fraction, 4));
       } else {
@@ -755,6 +756,20 @@ void checkPromises(const Options& o, Run& run, Verdict& verdict) {
     if (s.write_failed() > 0) {
       verdict.fail("the node's map writer refused " + std::to_string(s.write_failed()) +
                    " map(s) (write_failed)");
+    }
+    // The soak sends only samples the node can read: none may be unreadable or refused by a
+    // resource limit on the way in (losses on the wire are judged above, with samples_lost).
+    if (const std::uint64_t unread = s.undecodable() + s.representation_mismatch() +
+                                     s.rejected_samples_limit() + s.rejected_instances_limit() +
+                                     s.rejected_samples_per_instance_limit();
+        unread > 0) {
+      verdict.fail(std::to_string(unread) +
+                   " scene(s) unreadable or refused before validation (undecodable " +
+                   std::to_string(s.undecodable()) + ", representation_mismatch " +
+                   std::to_string(s.representation_mismatch()) + ", resource limits " +
+                   std::to_string(s.rejected_samples_limit() + s.rejected_instances_limit() +
+                                  s.rejected_samples_per_instance_limit()) +
+                   ")");
     }
     if (s.dropped_expired() > 0) {
       verdict.warn(std::to_string(s.dropped_expired()) +
@@ -836,22 +851,28 @@ int report(const Options& o, const Run& run, const Verdict& verdict) {
                {"write_failures", run.write_failures}};
   if (run.final_status) {
     const auto& s = *run.final_status;
-    j["node_status"] = {{"received", s.received()},
-                        {"published", s.published()},
-                        {"dropped_stale", s.dropped_stale()},
-                        {"dropped_expired", s.dropped_expired()},
-                        {"rejected_invalid", s.rejected_invalid()},
-                        {"write_failed", s.write_failed()},
-                        {"lost_before_node", run.lost},
-                        {"robots", s.robots()},
-                        {"incompatible_qos", s.incompatible_qos()},
-                        {"last_error", s.last_error()},
-                        {"latency_p50_us", s.latency_p50_us()},
-                        {"latency_p99_us", s.latency_p99_us()},
-                        {"latency_max_us", s.latency_max_us()},
-                        {"inference_p50_us", s.inference_p50_us()},
-                        {"inference_p99_us", s.inference_p99_us()},
-                        {"status_samples", run.status_samples}};
+    j["node_status"] = {
+        {"received", s.received()},
+        {"published", s.published()},
+        {"dropped_stale", s.dropped_stale()},
+        {"dropped_expired", s.dropped_expired()},
+        {"rejected_invalid", s.rejected_invalid()},
+        {"write_failed", s.write_failed()},
+        {"samples_lost", s.samples_lost()},
+        {"undecodable", s.undecodable()},
+        {"representation_mismatch", s.representation_mismatch()},
+        {"rejected_by_resource_limits", s.rejected_samples_limit() + s.rejected_instances_limit() +
+                                            s.rejected_samples_per_instance_limit()},
+        {"lost_before_node", run.lost},
+        {"robots", s.robots()},
+        {"incompatible_qos", s.incompatible_qos()},
+        {"last_error", s.last_error()},
+        {"latency_p50_us", s.latency_p50_us()},
+        {"latency_p99_us", s.latency_p99_us()},
+        {"latency_max_us", s.latency_max_us()},
+        {"inference_p50_us", s.inference_p50_us()},
+        {"inference_p99_us", s.inference_p99_us()},
+        {"status_samples", run.status_samples}};
   }
   j["maps"] = {{"received", run.maps},
                {"transport_duplicates_dropped", run.transport_duplicates},

@@ -76,6 +76,11 @@ struct ComponentConfig {
   double scene_expiry_s = 1.0;
   /// Period of the Status sample [s] (also sent on every rejection); 0: only on rejections.
   double status_period_s = 1.0;
+  /// A matched scene writer that has delivered no readable sample this long after matching is
+  /// counted in Status (silent_scene_writers) and logged once [s]; 0 disables the check. A writer
+  /// may be idle on purpose; one whose samples are all unreadable (another data representation,
+  /// docs/qos.md) is what this is for, and the log says which when the payloads tell.
+  double silent_writer_s = 5.0;
   /// Strength of the native map writer under exclusive ownership (qos.costmap_writer =
   /// "sngnn2d_realtime_exclusive"): readers with an exclusive profile take each robot's maps from
   /// the strongest alive writer only. -1 keeps the profile's value; otherwise 0..2^31-1.

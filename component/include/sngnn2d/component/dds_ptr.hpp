@@ -68,6 +68,8 @@ SubscriberPtr makeSubscriber(dds::DomainParticipant& participant);
 /// leaves it), otherwise a new one. @throws DdsError naming the topic and its type.
 TopicPtr makeTopic(dds::DomainParticipant& participant, const std::string& name,
                    const std::string& type_name);
+/// Writers and readers are created with data representation XCDR1 when `qos` names none (Fast
+/// DDS 2.9's XML cannot say it; docs/qos.md, "Data representation").
 /// @throws DdsError naming the topic.
 WriterPtr makeWriter(dds::Publisher& publisher, dds::Topic& topic, const dds::DataWriterQos& qos,
                      dds::DataWriterListener* listener = nullptr);

@@ -48,6 +48,21 @@ struct StatusSnapshot {
   double inference_p50_us = 0.0;  ///< [us] engine only (graph + forward)
   double inference_p99_us = 0.0;
   std::uint64_t write_failed = 0;  ///< answered scenes whose map a writer refused (not published)
+  // Scenes lost before validation (docs/robustness.md, "Lost before validation"): each way has its
+  // own counter, none of them is in `received`.
+  std::uint64_t samples_lost = 0;  ///< Fast DDS sample-lost events on the scene readers
+  /// Samples of matched scene writers that never reached the node's code, from gaps in each
+  /// writer's sequence numbers: lost on the way (fragments dropped by a full socket buffer, which
+  /// Fast DDS 2.9 does not report as lost) or replaced in a keep-last reader history before they
+  /// were taken. A loss Fast DDS reports is usually a gap too: do not add the two.
+  std::uint64_t samples_missing = 0;
+  std::uint64_t rejected_samples_limit = 0;    ///< sample-rejected: reader max_samples reached
+  std::uint64_t rejected_instances_limit = 0;  ///< sample-rejected: max_instances (robot ids)
+  std::uint64_t rejected_samples_per_instance_limit = 0;  ///< sample-rejected: per instance
+  std::uint64_t undecodable = 0;  ///< scene payloads that did not deserialise (truncated, corrupt)
+  std::uint64_t representation_mismatch = 0;  ///< scene payloads not in XCDR1 (docs/qos.md)
+  /// Matched scene writers that have delivered no readable sample silent_writer_s after matching.
+  std::uint32_t silent_scene_writers = 0;
 };
 
 }  // namespace sngnn2d::component

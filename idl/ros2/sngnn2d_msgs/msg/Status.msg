@@ -19,3 +19,12 @@ float64 latency_max_us
 float64 inference_p50_us         # [us] engine time only
 float64 inference_p99_us
 uint64 write_failed              # answered scenes whose map a writer refused (not in published)
+# Scenes lost before validation, one counter per way (none is counted in received):
+uint64 samples_lost              # sample-lost events of the scene readers (best effort gaps)
+uint64 samples_missing           # samples of matched writers that never reached the node (sequence number gaps)
+uint64 rejected_samples_limit    # sample-rejected: a reader's max_samples was reached
+uint64 rejected_instances_limit  # sample-rejected: max_instances (robot ids) reached
+uint64 rejected_samples_per_instance_limit  # sample-rejected: max_samples_per_instance
+uint64 undecodable               # scene payloads that did not deserialise (truncated, corrupt)
+uint64 representation_mismatch   # scene payloads not in XCDR1 (e.g. XCDR2 from non-@final types)
+uint32 silent_scene_writers      # matched scene writers with no readable sample silent_writer_s after matching
