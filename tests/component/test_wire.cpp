@@ -183,9 +183,13 @@ void oversizedRounds(int domain, const std::string& profile, const std::string& 
   EXPECT_LE(last->rejected_invalid(), static_cast<std::uint64_t>(kOversized));
   EXPECT_GE(last->published(), static_cast<std::uint64_t>(kOversized));
   // Bounded: what the first ten oversized samples made Fast DDS allocate is reused afterwards.
+  // (Not under a sanitizer: AddressSanitizer keeps freed memory in a quarantine of up to 256 MiB,
+  // LeakSanitizer checks leaks there.)
   ASSERT_GT(rss_at_10, 0u);
+#ifndef SNGNN2D_SANITIZED
   EXPECT_LT(rss_end, rss_at_10 + 8 * 1024) << "node RSS grew by more than 8 MiB between the 10th "
                                               "and the last oversized scene";
+#endif
   result = last;
   node.signal(SIGTERM);
   EXPECT_EQ(node.wait(), 0) << node.output();
