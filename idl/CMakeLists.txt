@@ -62,13 +62,16 @@ endfunction()
 
 sngnn2d_idl_package(builtin_interfaces)
 sngnn2d_idl_package(std_msgs DEPENDS builtin_interfaces)
-sngnn2d_idl_package(geometry_msgs)
+sngnn2d_idl_package(geometry_msgs DEPENDS builtin_interfaces std_msgs)
 sngnn2d_idl_package(nav_msgs DEPENDS builtin_interfaces std_msgs geometry_msgs)
+sngnn2d_idl_package(tf2_msgs DEPENDS builtin_interfaces std_msgs geometry_msgs)
+sngnn2d_idl_package(people_msgs DEPENDS builtin_interfaces std_msgs geometry_msgs)
 sngnn2d_idl_package(sngnn2d_msgs DEPENDS builtin_interfaces std_msgs geometry_msgs)
 
 # Everything the component speaks: target sngnn2d::idl.
 add_library(sngnn2d_idl INTERFACE)
 add_library(sngnn2d::idl ALIAS sngnn2d_idl)
-target_link_libraries(sngnn2d_idl INTERFACE sngnn2d_idl_sngnn2d_msgs sngnn2d_idl_nav_msgs)
+target_link_libraries(sngnn2d_idl INTERFACE sngnn2d_idl_sngnn2d_msgs sngnn2d_idl_nav_msgs
+                      sngnn2d_idl_tf2_msgs sngnn2d_idl_people_msgs)
 set_target_properties(sngnn2d_idl PROPERTIES EXPORT_NAME idl)
 install(TARGETS sngnn2d_idl EXPORT sngnn2dTargets)

@@ -9,7 +9,7 @@ if(SNGNN2D_IDLC AND CycloneDDS_FOUND)
   get_filename_component(idlc_dir ${SNGNN2D_IDLC} DIRECTORY)
   get_filename_component(cc_dir ${CMAKE_C_COMPILER} DIRECTORY)
   set(expect "")
-  foreach(pkg builtin_interfaces std_msgs geometry_msgs nav_msgs sngnn2d_msgs)
+  foreach(pkg builtin_interfaces std_msgs geometry_msgs nav_msgs tf2_msgs people_msgs sngnn2d_msgs)
     list(APPEND expect ${pkg}.c ${pkg}.h ${pkg}.o)
   endforeach()
   # The README's compile block says `cc`; Cyclone's headers must be where cc looks (cyclonedds-dev

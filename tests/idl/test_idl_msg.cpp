@@ -347,7 +347,8 @@ const std::map<std::string, Type>& idlTypes() {
   static const std::map<std::string, Type> types = [] {
     std::map<std::string, Type> out;
     for (const char* pkg :
-         {"builtin_interfaces", "std_msgs", "geometry_msgs", "nav_msgs", "sngnn2d_msgs"}) {
+         {"builtin_interfaces", "std_msgs", "geometry_msgs", "nav_msgs", "tf2_msgs", "people_msgs",
+          "sngnn2d_msgs"}) {
       const fs::path file = kIdlDir / pkg / (std::string(pkg) + ".idl");
       IdlParser(tokenize(readText(file)), file.string()).parse(out);
     }
@@ -498,6 +499,16 @@ TEST(IdlMsg, TheRos2TypesTheIdlCopiesMatchUpstream) {
        "builtin_interfaces/Time map_load_time\nfloat32 resolution\nuint32 width\nuint32 height\n"
        "geometry_msgs/Pose origin\n"},
       {"nav_msgs", "OccupancyGrid", "std_msgs/Header header\nMapMetaData info\nint8[] data\n"},
+      {"geometry_msgs", "Vector3", "float64 x\nfloat64 y\nfloat64 z\n"},
+      {"geometry_msgs", "Transform", "Vector3 translation\nQuaternion rotation\n"},
+      {"geometry_msgs", "TransformStamped",
+       "std_msgs/Header header\nstring child_frame_id\nTransform transform\n"},
+      {"tf2_msgs", "TFMessage", "geometry_msgs/TransformStamped[] transforms\n"},
+      // people_msgs (wg-perception/people, ros2 branch)
+      {"people_msgs", "Person",
+       "string name\ngeometry_msgs/Point position\ngeometry_msgs/Point velocity\n"
+       "float64 reliability\nstring[] tagnames\nstring[] tags\n"},
+      {"people_msgs", "People", "std_msgs/Header header\nPerson[] people\n"},
   };
   for (const auto& [pkg, name, text] : upstream) {
     const std::string errors = checkMsgAgainstIdl(pkg, name, text, pkg + "/" + name + ".msg");
