@@ -19,4 +19,5 @@ sngnn2d_add_library(NAME adapters
   src/planner_grid.cpp
   src/pgm.cpp
   src/inputs/tf_buffer.cpp
+  src/inputs/map_walls.cpp
 )
