@@ -20,4 +20,5 @@ sngnn2d_add_library(NAME adapters
   src/pgm.cpp
   src/inputs/tf_buffer.cpp
   src/inputs/map_walls.cpp
+  src/inputs/headings.cpp
 )

@@ -16,3 +16,4 @@ sngnn2d_add_test(test_planner_grid SOURCES test_planner_grid.cpp LIBS sngnn2d::a
 # Inputs from a ROS 2 robot (adapters/include/sngnn2d/adapters/inputs/), no DDS.
 sngnn2d_add_test(test_tf_buffer SOURCES test_tf_buffer.cpp LIBS sngnn2d::adapters)
 sngnn2d_add_test(test_map_walls SOURCES test_map_walls.cpp LIBS sngnn2d::adapters)
+sngnn2d_add_test(test_headings SOURCES test_headings.cpp LIBS sngnn2d::adapters)
