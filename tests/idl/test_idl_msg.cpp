@@ -346,9 +346,8 @@ class IdlParser {
 const std::map<std::string, Type>& idlTypes() {
   static const std::map<std::string, Type> types = [] {
     std::map<std::string, Type> out;
-    for (const char* pkg :
-         {"builtin_interfaces", "std_msgs", "geometry_msgs", "nav_msgs", "tf2_msgs", "people_msgs",
-          "sngnn2d_msgs"}) {
+    for (const char* pkg : {"builtin_interfaces", "std_msgs", "geometry_msgs", "nav_msgs",
+                            "tf2_msgs", "people_msgs", "sngnn2d_msgs"}) {
       const fs::path file = kIdlDir / pkg / (std::string(pkg) + ".idl");
       IdlParser(tokenize(readText(file)), file.string()).parse(out);
     }
