@@ -15,4 +15,5 @@ sngnn2d_add_library(NAME engine
   src/gemm.cpp
   src/layers.cpp
   src/engine.cpp
+  src/interactions.cpp
 )

@@ -1,8 +1,9 @@
 # The `sngnn2d` command-line tool: one binary, one subcommand per cmd_<name>.cpp.
 find_package(CLI11 REQUIRED)
-add_executable(sngnn2d main.cpp cmd_infer.cpp cmd_graph.cpp cmd_init_model.cpp)
+add_executable(sngnn2d main.cpp cmd_infer.cpp cmd_graph.cpp cmd_init_model.cpp
+               cmd_interactions.cpp)
 target_link_libraries(sngnn2d PRIVATE sngnn2d::engine sngnn2d::adapters CLI11::CLI11
-                      sngnn2d_build_flags)
+                      nlohmann_json::nlohmann_json sngnn2d_build_flags)
 # SNGNN2D_BUILD_TOOLS needs the adapters and the training library (top-level CMakeLists.txt).
 target_sources(sngnn2d PRIVATE cmd_generate.cpp cmd_bootstrap.cpp cmd_train.cpp
                cmd_eval.cpp)
