@@ -26,6 +26,7 @@ sngnn2d_add_library(NAME component
   src/component_worker.cpp
   src/component_status.cpp
   src/costmap_client.cpp
+  src/ros2_inputs.cpp
 )
 # Where shippedQosFile() looks (component/src/qos.cpp, docs/qos.md): the source tree's file for
 # programs of this build tree, then <bindir>/../share/sngnn2d/qos/ next to the running program,

@@ -73,10 +73,11 @@ for mode in "${modes[@]}"; do
       configure_and_build "$build" -DSNGNN2D_SANITIZE=thread -DSNGNN2D_BUILD_TRAINING=OFF \
         -DSNGNN2D_BUILD_SIM=OFF -DSNGNN2D_BUILD_TOOLS=OFF -- \
         test_component_units test_component_loopback test_component_costmap_client \
-        test_component_node test_component_faults test_component_wire soak_node \
+        test_component_node test_component_faults test_component_wire test_component_ros2_inputs \
+        soak_node \
         sngnn2d_node scene_player costmap_viewer embed_component
       (cd "$build" && ctest --output-on-failure -j"$jobs" --timeout 1200 \
-         -R '^(component_|LatestQueue|Config|Messages|Loopback|CostMapClient|Node|Faults|Wire|Examples|soak)')
+         -R '^(component_|LatestQueue|Config|Messages|Loopback|CostMapClient|Node|Faults|Wire|Ros2Inputs|Examples|soak)')
       ;;
     *)
       echo "sanitize: unknown mode '$mode' (asan or tsan)" >&2

@@ -127,6 +127,14 @@ void Component::Impl::createEntities() {
     ros2_.push_back(std::move(robot));
   }
   // Readers last: nothing arrives before every writer exists.
+  const bool assemble =
+      std::any_of(config_.ros2_namespaces.begin(), config_.ros2_namespaces.end(),
+                  [&](const std::string& ns) { return config_.ros2InputsFor(ns).enabled; });
+  if (assemble) {
+    ros2_inputs_ = std::make_unique<Ros2Inputs>(
+        participant_, *subscriber_, config_, logger_,
+        [this](SceneInput&& in) { onAssembled(std::move(in)); }, [this] { requestStatus(); });
+  }
   for (auto& robot : ros2_) {
     auto listener = std::make_unique<SceneListener<msg::Scene_>>(*this, robot->ns);
     robot->scene_topic =
@@ -172,6 +180,7 @@ void Component::Impl::warnAboutSocketBuffers() {
 void Component::Impl::stop() {
   std::call_once(stopped_, [this] {
     // No more callbacks into us, then no more work, then the entities.
+    if (ros2_inputs_) ros2_inputs_->stop();  // its readers and timer: no more assembled scenes
     if (scene_reader_) scene_reader_->set_listener(nullptr);
     for (auto& r : ros2_) {
       if (r->reader) r->reader->set_listener(nullptr);
@@ -186,7 +195,7 @@ void Component::Impl::stop() {
       if (w.joinable()) w.join();
     }
     if (status_thread_.joinable()) status_thread_.join();
-    scene_reader_.reset();
+    scene_reader_.reset();  // (ros2_inputs_ stays: stopped, it keeps its counters for status())
     for (auto& r : ros2_) {
       r->reader.reset();
       r->grid_writer.reset();

@@ -23,6 +23,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "ros2_inputs.hpp"
 #include "sngnn2d/component/component.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
 #include "sngnn2d/component/keyed_types.hpp"
@@ -191,6 +192,11 @@ struct Component::Impl {
 
   template <typename SceneMsg>
   void onScene(const SceneMsg& sample, const std::string& ns);
+  // A scene assembled from ROS 2 inputs (ros2_inputs.hpp): counted as received, then the path of
+  // any scene.
+  void onAssembled(SceneInput&& input);
+  // Validates `job` and puts it in the newest-per-robot queue. @throws InvalidSceneError.
+  void queueJob(const std::string& robot, Job&& job);
   void reject(const std::string& robot, const std::string& error);
   void onIncompatible(const std::string& who, const std::string& topic, dds::QosPolicyId_t id);
   void onSampleLost(const std::string& topic, std::int32_t count);
@@ -240,6 +246,7 @@ struct Component::Impl {
   WriterPtr status_writer_;
   ReaderPtr scene_reader_;
   std::vector<std::unique_ptr<Ros2Robot>> ros2_;
+  std::unique_ptr<Ros2Inputs> ros2_inputs_;  // null when no namespace assembles its scenes
   std::unordered_map<std::string, Ros2Robot*> ros2_by_id_;
 
   LatestQueue<Job> queue_{static_cast<std::size_t>(config_.max_robots)};

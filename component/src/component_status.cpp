@@ -122,6 +122,14 @@ void Component::Impl::publishStatus() {
   m.undecodable(s.undecodable);
   m.representation_mismatch(s.representation_mismatch);
   m.silent_scene_writers(s.silent_scene_writers);
+  m.assembled_scenes(s.assembled_scenes);
+  m.stale_inputs(s.stale_inputs);
+  m.tf_failures(s.tf_failures);
+  m.input_errors(s.input_errors);
+  m.heading_from_velocity(s.heading_from_velocity);
+  m.heading_from_memory(s.heading_from_memory);
+  m.heading_from_group(s.heading_from_group);
+  m.heading_facing_robot(s.heading_facing_robot);
   status_writer_->write(&m);
 }
 
@@ -164,6 +172,7 @@ StatusSnapshot Component::Impl::snapshot() const {
   s.write_failed = write_failed_;
   s.samples_lost = samples_lost_;
   s.samples_missing = samples_missing_;
+  if (ros2_inputs_) ros2_inputs_->counters().addTo(s);
   s.rejected_samples_limit = rejected_samples_limit_;
   s.rejected_instances_limit = rejected_instances_limit_;
   s.rejected_samples_per_instance_limit = rejected_per_instance_limit_;

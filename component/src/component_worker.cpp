@@ -31,23 +31,36 @@ void Component::Impl::onScene(const SceneMsg& sample, const std::string& ns) {
     if (robot.empty()) throw InvalidSceneError("onScene: robot_id is empty");
     Job job{sceneFromMsg(sample, config_.limits), received};
     job.input.robot_id = robot;
-    if (auto error = checkScene(job.input.scene, config_.limits)) {
-      throw InvalidSceneError(*error);
-    }
-    switch (queue_.push(robot, std::move(job))) {
-      case PushResult::kReplaced:
-        ++dropped_stale_;
-        break;
-      case PushResult::kFull:
-        throw InvalidSceneError("onScene: robot_id '" + robot + "' is a new robot and all " +
-                                "max_robots = " + std::to_string(config_.max_robots) +
-                                " robot slots have scenes waiting or in work");
-      case PushResult::kQueued:
-      case PushResult::kClosed:
-        break;
-    }
+    queueJob(robot, std::move(job));
   } catch (const std::invalid_argument& e) {
     reject(robot, e.what());
+  }
+}
+
+void Component::Impl::onAssembled(SceneInput&& input) {
+  const auto received = SteadyClock::now();
+  ++received_;
+  const std::string robot = input.robot_id;
+  try {
+    queueJob(robot, Job{std::move(input), received});
+  } catch (const std::invalid_argument& e) {
+    reject(robot, e.what());
+  }
+}
+
+void Component::Impl::queueJob(const std::string& robot, Job&& job) {
+  if (auto error = checkScene(job.input.scene, config_.limits)) throw InvalidSceneError(*error);
+  switch (queue_.push(robot, std::move(job))) {
+    case PushResult::kReplaced:
+      ++dropped_stale_;
+      break;
+    case PushResult::kFull:
+      throw InvalidSceneError("onScene: robot_id '" + robot + "' is a new robot and all " +
+                              "max_robots = " + std::to_string(config_.max_robots) +
+                              " robot slots have scenes waiting or in work");
+    case PushResult::kQueued:
+    case PushResult::kClosed:
+      break;
   }
 }
 

@@ -2,8 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <functional>
 #include <set>
 
 #include "sngnn2d/base/check.hpp"
@@ -39,6 +41,17 @@ void checkKeys(const YAML::Node& node, std::initializer_list<const char*> known,
     bool found = false;
     for (const char* k : known) found = found || key == k;
     if (!found) fail(where, "unknown key '" + prefix + key + "'");
+  }
+}
+
+void checkKeys(const YAML::Node& node, const std::vector<std::string>& known,
+               const std::string& where, const std::string& prefix) {
+  if (!node.IsMap()) fail(where, "'" + prefix + "' must be a mapping");
+  for (const auto& entry : node) {
+    const auto key = entry.first.as<std::string>();
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      fail(where, "unknown key '" + prefix + key + "'");
+    }
   }
 }
 
@@ -85,6 +98,76 @@ std::string ros2TopicName(const std::string& ns, const std::string& name) {
   return "rt/" + normaliseNamespace(ns) + "/" + name;
 }
 
+std::string resolveRos2Topic(const std::string& ns, const std::string& name) {
+  if (!name.empty() && name.front() == '/') return "rt" + name;
+  return ros2TopicName(ns, name);
+}
+
+namespace {
+
+// The keys of one ros2_inputs block (also of a per-namespace override).
+void readRos2Inputs(const YAML::Node& n, Ros2InputConfig& r, const std::string& where,
+                    const std::string& prefix,
+                    const std::function<std::filesystem::path(const std::string&)>& resolve) {
+  read(n, "enabled", r.enabled, where, prefix);
+  read(n, "fixed_frame", r.fixed_frame, where, prefix);
+  read(n, "base_frame", r.base_frame, where, prefix);
+  read(n, "people_topic", r.people_topic, where, prefix);
+  read(n, "map_topic", r.map_topic, where, prefix);
+  read(n, "tf_topic", r.tf_topic, where, prefix);
+  read(n, "tf_static_topic", r.tf_static_topic, where, prefix);
+  std::string objects;
+  read(n, "objects", objects, where, prefix);
+  if (!objects.empty()) r.objects_file = resolve(objects);
+  read(n, "interactions", r.interactions, where, prefix);
+  read(n, "assemble_rate_hz", r.assemble_rate_hz, where, prefix);
+  read(n, "max_input_age_s", r.max_input_age_s, where, prefix);
+}
+
+const std::vector<std::string> kRos2InputKeys = {
+    "enabled",      "fixed_frame",      "base_frame",      "people_topic",
+    "map_topic",    "tf_topic",         "tf_static_topic", "objects",
+    "interactions", "assemble_rate_hz", "max_input_age_s"};
+
+bool validFrameId(const std::string& f) {
+  return !f.empty() && f.size() <= 255 && f.front() != '/' &&
+         f.find_first_of(" \t\n") == std::string::npos;
+}
+
+void validateRos2Inputs(const Ros2InputConfig& r, const std::string& where,
+                        const std::string& field) {
+  for (const auto& [key, frame] :
+       {std::pair{"fixed_frame", &r.fixed_frame}, std::pair{"base_frame", &r.base_frame}}) {
+    if (!validFrameId(*frame)) {
+      fail(where, field + "." + key + " = '" + *frame +
+                      "' must be a tf2 frame id: not empty, no leading '/', no blanks");
+    }
+  }
+  for (const auto& [key, topic] :
+       {std::pair{"people_topic", &r.people_topic}, std::pair{"tf_topic", &r.tf_topic},
+        std::pair{"tf_static_topic", &r.tf_static_topic}, std::pair{"map_topic", &r.map_topic}}) {
+    if (topic->empty() && std::string(key) == "map_topic") continue;  // no map
+    const std::string resolved = resolveRos2Topic("ns", *topic);
+    if (topic->empty() || topic->back() == '/' || topic->find("//") != std::string::npos ||
+        !validTopicName(resolved)) {
+      fail(where, field + "." + key + " = '" + *topic +
+                      "' is not a ROS 2 topic name (relative 'people' or absolute '/map')");
+    }
+  }
+  if (r.interactions != "detect" && r.interactions != "none") {
+    fail(where, field + ".interactions = '" + r.interactions + "' must be detect or none");
+  }
+  check::that(
+      std::isfinite(r.assemble_rate_hz) && r.assemble_rate_hz >= 0 && r.assemble_rate_hz <= 1000,
+      where, field + ".assemble_rate_hz", r.assemble_rate_hz,
+      "must be in [0, 1000] (0: one scene per people message)");
+  check::that(
+      std::isfinite(r.max_input_age_s) && r.max_input_age_s > 0 && r.max_input_age_s <= 3600, where,
+      field + ".max_input_age_s", r.max_input_age_s, "must be in (0, 3600]");
+}
+
+}  // namespace
+
 void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
   const std::string where = "loadYamlConfig: " + file.string();
   YAML::Node root;
@@ -97,10 +180,26 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
   }
   if (root.IsNull()) return;  // an empty file changes nothing
   checkKeys(root,
-            {"model", "domain", "qos_files", "log_level", "node_name", "threads", "max_robots",
-             "max_robot_ids", "ownership_strength", "scene_expiry_s", "status_period_s",
-             "silent_writer_s", "robot_frame", "native_input", "ros2_namespaces", "topics", "qos",
-             "outputs", "limits"},
+            {"model",
+             "domain",
+             "qos_files",
+             "log_level",
+             "node_name",
+             "threads",
+             "max_robots",
+             "max_robot_ids",
+             "ownership_strength",
+             "scene_expiry_s",
+             "status_period_s",
+             "silent_writer_s",
+             "robot_frame",
+             "native_input",
+             "ros2_namespaces",
+             "topics",
+             "qos",
+             "outputs",
+             "limits",
+             "ros2_inputs"},
             where, "");
   // Relative paths in the file are relative to the file's folder.
   const auto base = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
@@ -162,6 +261,23 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
     read(o, "ros2_costmap_raw", c.outputs.ros2_costmap_raw, where, "outputs.");
     read(o, "status", c.outputs.status, where, "outputs.");
   }
+  if (const auto r = root["ros2_inputs"]) {
+    std::vector<std::string> keys = kRos2InputKeys;
+    keys.push_back("namespaces");
+    checkKeys(r, keys, where, "ros2_inputs.");
+    readRos2Inputs(r, c.ros2_inputs, where, "ros2_inputs.", resolve);
+    if (const auto per = r["namespaces"]) {
+      if (!per.IsMap()) fail(where, "ros2_inputs.namespaces must be a map of namespace: {keys}");
+      for (const auto& entry : per) {
+        const std::string ns = normaliseNamespace(entry.first.as<std::string>());
+        const std::string prefix = "ros2_inputs.namespaces." + ns + ".";
+        checkKeys(entry.second, kRos2InputKeys, where, prefix);
+        Ros2InputConfig over = c.ros2_inputs;  // the block's values, then the override's
+        readRos2Inputs(entry.second, over, where, prefix, resolve);
+        c.ros2_inputs_by_namespace[ns] = over;
+      }
+    }
+  }
   if (const auto l = root["limits"]) {
     checkKeys(l,
               {"max_humans", "max_objects", "max_room_points", "max_interactions",
@@ -216,6 +332,15 @@ void validate(const ComponentConfig& c) {
                       "none starting with a digit)");
     }
     if (!seen.insert(ns).second) fail(where, "ros2_namespaces: '" + raw + "' is listed twice");
+  }
+  validateRos2Inputs(c.ros2_inputs, where, "ros2_inputs");
+  for (const auto& [ns, r] : c.ros2_inputs_by_namespace) {
+    validateRos2Inputs(r, where, "ros2_inputs.namespaces." + ns);
+    if (std::find_if(c.ros2_namespaces.begin(), c.ros2_namespaces.end(), [&](const auto& n) {
+          return normaliseNamespace(n) == ns;
+        }) == c.ros2_namespaces.end()) {
+      fail(where, "ros2_inputs.namespaces." + ns + ": '" + ns + "' is not in ros2_namespaces");
+    }
   }
   if (!c.native_input && c.ros2_namespaces.empty()) {
     fail(where, "no input: native_input is false and ros2_namespaces is empty");

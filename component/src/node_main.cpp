@@ -88,6 +88,33 @@ int main(int argc, char** argv) {
   auto* o_expiry =
       app.add_option("--expiry", expiry_s, "Drop scenes older than this [s] (0: never)");
   auto* o_log = app.add_option("--log-level", log_level, "debug, info, warning or error");
+  // ROS 2 inputs (docs/ros2.md): scenes assembled from people, TF and the static map.
+  Ros2InputConfig in;
+  std::string objects_file;
+  auto* o_in = app.add_flag("--ros2-inputs", in.enabled,
+                            "Assemble each --ros2-namespace's scenes from people_msgs/People, TF "
+                            "and the static map (instead of Scene_ on rt/NS/scene)");
+  auto* o_fixed = app.add_option("--fixed-frame", in.fixed_frame,
+                                 "Frame of the map and the objects (default map)");
+  auto* o_base = app.add_option("--base-frame", in.base_frame,
+                                "Robot frame the scene is assembled in (default base_link)");
+  auto* o_people = app.add_option("--people-topic", in.people_topic,
+                                  "people_msgs/People topic, ROS 2 name (default people: "
+                                  "rt/NS/people)");
+  auto* o_map = app.add_option("--map-topic", in.map_topic,
+                               "nav_msgs/OccupancyGrid static map (default /map; '' none)");
+  auto* o_tf = app.add_option("--tf-topic", in.tf_topic, "TF topic (default /tf)");
+  auto* o_tf_static = app.add_option("--tf-static-topic", in.tf_static_topic,
+                                     "Static TF topic (default /tf_static)");
+  auto* o_objects = app.add_option("--objects", objects_file,
+                                   "YAML list of objects {id, x, y, yaw, kind} in the fixed frame")
+                        ->check(CLI::ExistingFile);
+  auto* o_interactions = app.add_option("--interactions", in.interactions,
+                                        "detect (from positions) or none (default)");
+  auto* o_rate = app.add_option("--assemble-rate", in.assemble_rate_hz,
+                                "Assemble at this rate [Hz] (default: once per people message)");
+  auto* o_age = app.add_option("--max-input-age", in.max_input_age_s,
+                               "Drop people messages older than this [s] (default 0.5)");
   app.add_option("--duration", duration_s, "Stop after this many seconds (0: run until a signal)");
   try {
     app.parse(argc, argv);
@@ -108,6 +135,22 @@ int main(int argc, char** argv) {
     if (o_strength->count()) config.component.ownership_strength = ownership_strength;
     if (o_expiry->count()) config.component.scene_expiry_s = expiry_s;
     if (o_log->count()) config.log_level = log_level;
+    // Flags override the YAML's ros2_inputs block and every per-namespace override of it.
+    auto applyInputFlags = [&](Ros2InputConfig& r) {
+      if (o_in->count()) r.enabled = in.enabled;
+      if (o_fixed->count()) r.fixed_frame = in.fixed_frame;
+      if (o_base->count()) r.base_frame = in.base_frame;
+      if (o_people->count()) r.people_topic = in.people_topic;
+      if (o_map->count()) r.map_topic = in.map_topic;
+      if (o_tf->count()) r.tf_topic = in.tf_topic;
+      if (o_tf_static->count()) r.tf_static_topic = in.tf_static_topic;
+      if (o_objects->count()) r.objects_file = objects_file;
+      if (o_interactions->count()) r.interactions = in.interactions;
+      if (o_rate->count()) r.assemble_rate_hz = in.assemble_rate_hz;
+      if (o_age->count()) r.max_input_age_s = in.max_input_age_s;
+    };
+    applyInputFlags(config.component.ros2_inputs);
+    for (auto& [ns, r] : config.component.ros2_inputs_by_namespace) applyInputFlags(r);
     if (config.qos_files.empty()) config.qos_files.push_back(shippedQosFile());
     validate(config);
     for (const auto& f : config.qos_files) loadQosFile(f);

@@ -57,6 +57,11 @@ if(SNGNN2D_SANITIZE)  # RSS says nothing under a sanitizer (quarantine, shadow):
   target_compile_definitions(test_component_wire PRIVATE SNGNN2D_SANITIZED=1)
 endif()
 
+# Scenes assembled from ROS 2 people, TF and map topics (test_ros2_inputs.cpp).
+sngnn2d_component_dds_test(test_component_ros2_inputs
+  SOURCES test_ros2_inputs.cpp
+  LIBS sngnn2d::component sngnn2d::adapters)
+
 # Faults with real processes: publisher and node killed and restarted, damaged model files, a
 # second node on the same topics (test_faults.cpp).
 sngnn2d_component_dds_test(test_component_faults

@@ -135,6 +135,60 @@ TEST(Config, ValidationNamesFieldAndRule) {
 TEST(Config, Ros2TopicNames) {
   EXPECT_EQ(normaliseNamespace("/fleet/robot2/"), "fleet/robot2");
   EXPECT_EQ(ros2TopicName("/robot1", "scene"), "rt/robot1/scene");
+  // As ROS 2 resolves names: relative to the namespace, or absolute with a leading '/'.
+  EXPECT_EQ(resolveRos2Topic("robot1", "people"), "rt/robot1/people");
+  EXPECT_EQ(resolveRos2Topic("robot1", "/map"), "rt/map");
+  EXPECT_EQ(resolveRos2Topic("fleet/robot2", "tf"), "rt/fleet/robot2/tf");
+  EXPECT_EQ(resolveRos2Topic("fleet/robot2", "/tf_static"), "rt/tf_static");
+}
+
+// The ros2_inputs block: defaults, a per-namespace override on top of the block's values, paths
+// relative to the file, and errors naming the key.
+TEST(Config, Ros2InputsFromYaml) {
+  writeFile("objects.yaml", "- {id: 50, x: 1.0, y: 2.0, yaw: 0.0, kind: table}\n");
+  NodeConfig n;
+  loadYamlConfig(writeFile("inputs.yaml",
+                           "ros2_namespaces: [robot1, robot2]\n"
+                           "ros2_inputs:\n"
+                           "  enabled: true\n"
+                           "  fixed_frame: odom\n"
+                           "  objects: objects.yaml\n"
+                           "  max_input_age_s: 0.3\n"
+                           "  namespaces:\n"
+                           "    robot2: {tf_topic: tf, tf_static_topic: tf_static}\n"),
+                 n);
+  const ComponentConfig& c = n.component;
+  EXPECT_NO_THROW(validate(c));
+  EXPECT_TRUE(c.ros2InputsFor("robot1").enabled);
+  EXPECT_EQ(c.ros2InputsFor("robot1").fixed_frame, "odom");
+  EXPECT_EQ(c.ros2InputsFor("robot1").tf_topic, "/tf");
+  EXPECT_EQ(c.ros2InputsFor("robot1").base_frame, "base_link");
+  EXPECT_EQ(c.ros2InputsFor("robot1").interactions, "none");
+  EXPECT_EQ(c.ros2InputsFor("robot2").tf_topic, "tf");       // the override
+  EXPECT_EQ(c.ros2InputsFor("robot2").fixed_frame, "odom");  // the block's value under it
+  EXPECT_DOUBLE_EQ(c.ros2InputsFor("robot2").max_input_age_s, 0.3);
+  EXPECT_EQ(c.ros2InputsFor("robot1").objects_file.filename(), "objects.yaml");
+  EXPECT_TRUE(c.ros2InputsFor("robot1").objects_file.is_absolute());
+
+  NodeConfig bad;
+  EXPECT_NE(errorOf([&] {
+              loadYamlConfig(writeFile("typo_in.yaml", "ros2_inputs: {fixd_frame: map}\n"), bad);
+            }).find("ros2_inputs.fixd_frame"),
+            std::string::npos);
+  ComponentConfig v;
+  v.ros2_inputs.enabled = true;
+  v.ros2_inputs.base_frame = "/base_link";
+  EXPECT_NE(errorOf([&] { validate(v); }).find("ros2_inputs.base_frame = '/base_link'"),
+            std::string::npos);
+  v = {};
+  v.ros2_inputs.interactions = "guess";
+  EXPECT_NE(errorOf([&] { validate(v); }).find("must be detect or none"), std::string::npos);
+  v = {};
+  v.ros2_inputs.people_topic = "people/";
+  EXPECT_NE(errorOf([&] { validate(v); }).find("people_topic"), std::string::npos);
+  v = {};
+  v.ros2_inputs_by_namespace["ghost"] = {};
+  EXPECT_NE(errorOf([&] { validate(v); }).find("not in ros2_namespaces"), std::string::npos);
 }
 
 TEST(Qos, ShippedProfilesAllLoad) {

@@ -18,7 +18,7 @@
 namespace sngnn2d::test {
 namespace {
 
-constexpr int kDomainBase = 100;  // 100..101
+constexpr int kDomainBase = 110;  // 110..111 (Faults uses 96..100)
 
 // VmRSS of a process [KiB], 0 when unreadable.
 std::uint64_t rssKiB(pid_t pid) {

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,31 @@ struct Outputs {
   bool status = true;               ///< Status_ on topics.status
 };
 
+/// Scenes assembled from what a ROS 2 robot publishes (docs/ros2.md): people (people_msgs), TF
+/// and the static map, instead of Scene_. Topic names follow ROS 2: a name without a leading '/'
+/// is relative to the robot's namespace (people -> rt/<ns>/people), one with '/' is absolute
+/// (/map -> rt/map).
+struct Ros2InputConfig {
+  bool enabled = false;
+  std::string fixed_frame = "map";       ///< the frame of the map and the objects (REP 105)
+  std::string base_frame = "base_link";  ///< the robot frame the scene is assembled in
+  std::string people_topic = "people";
+  std::string map_topic = "/map";  ///< empty: no walls from a map
+  std::string tf_topic = "/tf";    ///< multi-robot Nav2 remaps these to tf, tf_static
+  std::string tf_static_topic = "/tf_static";
+  /// Objects in fixed_frame (YAML list of {id, x, y, yaw, kind}); empty: none.
+  std::filesystem::path objects_file;
+  /// "detect": human-human and human-object interactions from positions (engine
+  /// interactions.hpp); "none": the scene has no interactions. Off by default: from positions
+  /// alone (people_msgs has no headings) the detector finds SocNav1 dev's conversations with
+  /// precision 0.40 and recall 0.36 (docs/ros2.md).
+  std::string interactions = "none";
+  /// Assemble at this rate from the newest inputs [Hz]; 0: one scene per people message.
+  double assemble_rate_hz = 0.0;
+  /// People messages older than this (header.stamp against the wall clock) are dropped [s].
+  double max_input_age_s = 0.5;
+};
+
 /// What the component needs (an application that embeds it fills this in).
 struct ComponentConfig {
   std::string node_name = "sngnn2d";
@@ -89,6 +115,16 @@ struct ComponentConfig {
   std::string robot_frame = "base_link";
   /// Limits applied to every scene (the engine's defaults).
   SceneLimits limits;
+  /// Scene assembly from ROS 2 inputs for every ROS 2 namespace (off by default), and per
+  /// namespace (normalised) overrides of it.
+  Ros2InputConfig ros2_inputs;
+  std::map<std::string, Ros2InputConfig> ros2_inputs_by_namespace;
+
+  /// The ROS 2 input configuration of namespace `ns` (its override, else ros2_inputs).
+  const Ros2InputConfig& ros2InputsFor(const std::string& ns) const {
+    const auto it = ros2_inputs_by_namespace.find(ns);
+    return it == ros2_inputs_by_namespace.end() ? ros2_inputs : it->second;
+  }
 };
 
 /// What sngnn2d_node adds around the component.
@@ -112,5 +148,8 @@ void validate(const NodeConfig& config);
 std::string normaliseNamespace(const std::string& ns);
 /// "rt/<ns>/<name>".
 std::string ros2TopicName(const std::string& ns, const std::string& name);
+/// A ROS 2 topic name as ROS 2 resolves it, on the wire: "/map" -> "rt/map" (absolute),
+/// "people" -> "rt/<ns>/people" (relative to the namespace).
+std::string resolveRos2Topic(const std::string& ns, const std::string& name);
 
 }  // namespace sngnn2d::component

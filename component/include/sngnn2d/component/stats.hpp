@@ -63,6 +63,15 @@ struct StatusSnapshot {
   std::uint64_t representation_mismatch = 0;  ///< scene payloads not in XCDR1 (docs/qos.md)
   /// Matched scene writers that have delivered no readable sample silent_writer_s after matching.
   std::uint32_t silent_scene_writers = 0;
+  // Scenes assembled from ROS 2 inputs (ros2_inputs, docs/ros2.md).
+  std::uint64_t assembled_scenes = 0;  ///< built from people, TF and the map (then in received)
+  std::uint64_t stale_inputs = 0;      ///< people messages older than max_input_age_s
+  std::uint64_t tf_failures = 0;       ///< failed lookups: that input dropped for that cycle
+  std::uint64_t input_errors = 0;      ///< unusable inputs (no frame id, unreadable map)
+  std::uint64_t heading_from_velocity = 0;  ///< heading = velocity direction (> 0.1 m/s)
+  std::uint64_t heading_from_memory = 0;    ///< the last moving heading of the same name
+  std::uint64_t heading_from_group = 0;     ///< facing the centre of the person's group
+  std::uint64_t heading_facing_robot = 0;   ///< facing the robot
 };
 
 }  // namespace sngnn2d::component

@@ -28,3 +28,12 @@ uint64 rejected_samples_per_instance_limit  # sample-rejected: max_samples_per_i
 uint64 undecodable               # scene payloads that did not deserialise (truncated, corrupt)
 uint64 representation_mismatch   # scene payloads not in XCDR1 (e.g. XCDR2 from non-@final types)
 uint32 silent_scene_writers      # matched scene writers with no readable sample silent_writer_s after matching
+# Scenes assembled from ROS 2 inputs (ros2_inputs, docs/ros2.md):
+uint64 assembled_scenes          # built from people, TF and the map (then in received)
+uint64 stale_inputs              # people messages older than max_input_age_s, dropped
+uint64 tf_failures               # failed TF lookups: that input dropped for that cycle
+uint64 input_errors              # unusable inputs (no frame id, unreadable map or objects)
+uint64 heading_from_velocity     # people headed along their velocity (above 0.1 m/s)
+uint64 heading_from_memory       # ... along the last moving heading of the same name
+uint64 heading_from_group        # ... facing the centre of their group
+uint64 heading_facing_robot      # ... facing the robot (no other clue)
