@@ -17,9 +17,11 @@
 #include "dds_test_util.hpp"
 #include "matrix_compare.hpp"
 #include "nav_msgs_cyclone.h"
+#include "people_msgs_cyclone.h"
 #include "process_util.hpp"
 #include "sngnn2d/adapters/costmap.hpp"
 #include "sngnn2d_msgs_cyclone.h"
+#include "tf2_msgs_cyclone.h"
 
 namespace sngnn2d::test {
 namespace {
@@ -76,11 +78,20 @@ class CycloneParticipant {
   // A best-effort writer; `representation`: what its data representation QoS offers (XCDR1 is
   // what Cyclone uses for @final types when the QoS says nothing).
   dds_entity_t writer(const dds_topic_descriptor_t* type, const char* topic,
-                      std::optional<dds_data_representation_id_t> representation = {}) {
+                      std::optional<dds_data_representation_id_t> representation = {},
+                      bool reliable = false, bool transient_local = false) {
     const dds_entity_t t = dds_create_topic(participant_, type, topic, nullptr, nullptr);
     if (t < 0) return t;
     dds_qos_t* qos = dds_create_qos();
-    dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+    if (reliable) {
+      dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    } else {
+      dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+    }
+    if (transient_local) {
+      dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+      dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+    }
     if (representation) dds_qset_data_representation(qos, 1, &*representation);
     const dds_entity_t w = dds_create_writer(participant_, t, qos, nullptr);
     dds_delete_qos(qos);
@@ -312,7 +323,7 @@ TEST(CrossVendor, DeletedCycloneParticipantLeavesTheNodesMatchedCountAtOnce) {
 
 namespace cyclone_writer {
 
-constexpr int kDomain = kDomainBase + 7;  // 78, 79
+constexpr int kDomain = kDomainBase + 7;  // 78, 79, 80
 
 comp::ComponentConfig ros2Config() {
   comp::ComponentConfig config = testConfig();
@@ -428,6 +439,95 @@ TEST(CrossVendor, CycloneWriterOfferingOnlyXcdr2IsNotSilent) {
     return node.status().published > 0;
   }));
   EXPECT_EQ(node.status().silent_scene_writers, 1u) << "only the XCDR2 writer is silent";
+}
+
+// --- Cyclone publishes what a ROS 2 robot publishes -------------------------------------------
+// A Cyclone DDS application plays the robot: /tf_static (map -> odom), /tf (odom -> base_link),
+// people_msgs/People on rt/robot1/people, with its own idlc types. The node assembles the scene
+// (docs/ros2.md) and its map is the engine's map of the hand-built robot-frame scene.
+TEST(CrossVendor, CycloneRobotPublishingPeopleAndTfGetsTheHandBuiltMap) {
+  loadTestQos();
+  const int domain = cyclone_writer::kDomain + 2;  // 80
+  comp::ComponentConfig config = cyclone_writer::ros2Config();
+  config.ros2_inputs.enabled = true;
+  config.ros2_inputs.map_topic = "";
+  auto node_participant = testParticipant(domain);
+  comp::Component node(*node_participant, config, testEngine(), testLogger());
+  auto app = testParticipant(domain);
+  TestReader<comp::msg::CostMap_PubSubType> maps(*app, "rt/robot1/costmap_raw",
+                                                 "sngnn2d_ros2_default");
+  CycloneParticipant cyclone(domain);
+  ASSERT_TRUE(cyclone.ok()) << "Cyclone DDS could not create its participant";
+  const dds_entity_t tf_static =
+      cyclone.writer(&tf2_msgs_msg_dds__TFMessage__desc, "rt/tf_static", std::nullopt, true, true);
+  const dds_entity_t tf =
+      cyclone.writer(&tf2_msgs_msg_dds__TFMessage__desc, "rt/tf", std::nullopt, true, false);
+  const dds_entity_t people =
+      cyclone.writer(&people_msgs_msg_dds__People__desc, "rt/robot1/people");
+  ASSERT_GT(tf_static, 0);
+  ASSERT_GT(tf, 0);
+  ASSERT_GT(people, 0);
+  ASSERT_TRUE(cyclonePublicationMatched(tf_static) && cyclonePublicationMatched(tf) &&
+              cyclonePublicationMatched(people) && maps.waitForMatch());
+
+  const auto now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                       std::chrono::system_clock::now().time_since_epoch())
+                       .count();
+  auto stampOf = [](std::int64_t ns) {
+    return builtin_interfaces_msg_dds__Time_{static_cast<int32_t>(ns / 1000000000),
+                                             static_cast<uint32_t>(ns % 1000000000)};
+  };
+  char map_frame[] = "map", odom_frame[] = "odom", base_frame[] = "base_link";
+  auto transform = [&](char* parent, char* child, double x, double y, double yaw, std::int64_t ns) {
+    geometry_msgs_msg_dds__TransformStamped_ t{};
+    t.header.stamp = stampOf(ns);
+    t.header.frame_id = parent;
+    t.child_frame_id = child;
+    t.transform.translation = {x, y, 0.0};
+    t.transform.rotation = {0.0, 0.0, std::sin(yaw / 2), std::cos(yaw / 2)};
+    return t;
+  };
+  // map -> odom: (1, 2), yaw 0.5; odom -> base_link: (0.5, -0.3), yaw 0.2, held for 2 s.
+  std::vector<geometry_msgs_msg_dds__TransformStamped_> statics = {
+      transform(map_frame, odom_frame, 1.0, 2.0, 0.5, now)};
+  std::vector<geometry_msgs_msg_dds__TransformStamped_> dynamics;
+  for (int k = -10; k <= 10; ++k) {
+    dynamics.push_back(transform(odom_frame, base_frame, 0.5, -0.3, 0.2, now + k * 100000000LL));
+  }
+  tf2_msgs_msg_dds__TFMessage_ s{};
+  s.transforms = {static_cast<uint32_t>(statics.size()), static_cast<uint32_t>(statics.size()),
+                  statics.data(), false};
+  tf2_msgs_msg_dds__TFMessage_ d{};
+  d.transforms = {static_cast<uint32_t>(dynamics.size()), static_cast<uint32_t>(dynamics.size()),
+                  dynamics.data(), false};
+  ASSERT_EQ(dds_write(tf_static, &s), DDS_RETCODE_OK);
+  ASSERT_EQ(dds_write(tf, &d), DDS_RETCODE_OK);
+
+  // The robot in the map: (1, 2, 0.5) composed with (0.5, -0.3, 0.2); a person 2 m ahead, 1 m left.
+  const double yaw = 0.7;
+  const double rx = 1.0 + std::cos(0.5) * 0.5 - std::sin(0.5) * -0.3;
+  const double ry = 2.0 + std::sin(0.5) * 0.5 + std::cos(0.5) * -0.3;
+  const double px = rx + std::cos(yaw) * 2.0 - std::sin(yaw) * 1.0;
+  const double py = ry + std::sin(yaw) * 2.0 + std::cos(yaw) * 1.0;
+  char name[] = "p1";
+  people_msgs_msg_dds__Person_ person{};
+  person.name = name;
+  person.position = {px, py, 0.0};
+  person.reliability = 1.0;
+  people_msgs_msg_dds__People_ message{};
+  message.header.stamp = stampOf(now);
+  message.header.frame_id = map_frame;
+  message.people = {1, 1, &person, false};
+  ASSERT_TRUE(waitUntil([&] {
+    dds_write(people, &message);
+    return maps.waitFor([](const auto&) { return true; }, 300ms).has_value();
+  })) << "no map from Cyclone's people and TF (assembled "
+      << node.status().assembled_scenes << ", tf_failures " << node.status().tf_failures << ")";
+  Scene expected;
+  expected.humans = {{1, 2.0, 1.0, std::atan2(-1.0, -2.0), 0.0, 0.0}};
+  comp::msg::Scene_ em;
+  comp::sceneToMsg(expected, em);
+  EXPECT_TRUE(matricesNear(comp::costFromMsg(maps.samples().back()), expectedCost(em), 1e-5));
 }
 
 }  // namespace
