@@ -62,6 +62,13 @@ sngnn2d_component_dds_test(test_component_ros2_inputs
   SOURCES test_ros2_inputs.cpp
   LIBS sngnn2d::component sngnn2d::adapters)
 
+# A simulated world published as map + TF + people against the true scene (needs the simulator).
+if(TARGET sngnn2d_sim)
+  sngnn2d_component_dds_test(test_component_ros2_world
+    SOURCES test_ros2_world.cpp
+    LIBS sngnn2d::component sngnn2d::sim)
+endif()
+
 # Faults with real processes: publisher and node killed and restarted, damaged model files, a
 # second node on the same topics (test_faults.cpp).
 sngnn2d_component_dds_test(test_component_faults
