@@ -25,6 +25,14 @@ endif()
 add_executable(embed_component embed_component/main.cpp)
 target_link_libraries(embed_component PRIVATE sngnn2d::component sngnn2d_build_flags)
 
+# ros2_robot plays a ROS 2 robot (map, TF, people) from the simulator: only with the simulator.
+if(TARGET sngnn2d_sim)
+  add_executable(ros2_robot ros2_robot/main.cpp)
+  target_link_libraries(ros2_robot PRIVATE sngnn2d::component sngnn2d::sim CLI11::CLI11
+                        sngnn2d_build_flags)
+  sngnn2d_install_programs(ros2_robot)
+endif()
+
 sngnn2d_install_programs(scene_player costmap_viewer embed_component)
 
 # Their --help and bad-argument checks are in tests/component/CMakeLists.txt (after enable_testing).

@@ -442,4 +442,42 @@ std::vector<Segment> interactionSegments(const std::vector<SimHuman>& humans,
   return segments;
 }
 
+adapters::OccupancyGrid roomOccupancyGrid(const std::vector<Point2>& room, double resolution_m,
+                                          double wall_m) {
+  if (room.size() < 3 || !(resolution_m > 0) || !(wall_m >= 0)) {
+    throw ConfigError(
+        "roomOccupancyGrid: needs a polygon of 3 or more points, resolution_m > 0 "
+        "and wall_m >= 0");
+  }
+  double x0 = room[0].x(), y0 = room[0].y(), x1 = x0, y1 = y0;
+  for (const auto& p : room) {
+    x0 = std::min(x0, p.x());
+    y0 = std::min(y0, p.y());
+    x1 = std::max(x1, p.x());
+    y1 = std::max(y1, p.y());
+  }
+  const double margin = 1.0;
+  adapters::OccupancyGrid g;
+  g.frame_id = "map";
+  g.resolution = resolution_m;
+  g.width = static_cast<std::uint32_t>(std::ceil((x1 - x0 + 2 * margin) / resolution_m));
+  g.height = static_cast<std::uint32_t>(std::ceil((y1 - y0 + 2 * margin) / resolution_m));
+  g.origin = {x0 - margin, y0 - margin, 0.0};
+  const auto walls = polygonEdges(room);
+  g.data.assign(static_cast<std::size_t>(g.width) * g.height, -1);
+  for (std::uint32_t j = 0; j < g.height; ++j) {
+    for (std::uint32_t i = 0; i < g.width; ++i) {
+      const Point2 c(g.origin.x + (i + 0.5) * resolution_m, g.origin.y + (j + 0.5) * resolution_m);
+      std::int8_t v = -1;
+      if (pointInPolygon(c, room)) {
+        v = 0;
+      } else if (distanceToSegments(c, walls) < wall_m) {
+        v = 100;
+      }
+      g.data[static_cast<std::size_t>(j) * g.width + i] = v;
+    }
+  }
+  return g;
+}
+
 }  // namespace sngnn2d::sim

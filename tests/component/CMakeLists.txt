@@ -67,6 +67,14 @@ if(TARGET sngnn2d_sim)
   sngnn2d_component_dds_test(test_component_ros2_world
     SOURCES test_ros2_world.cpp
     LIBS sngnn2d::component sngnn2d::sim)
+  if(TARGET ros2_robot)
+    target_compile_definitions(test_component_ros2_world PRIVATE
+      SNGNN2D_ROS2_ROBOT_EXE="$<TARGET_FILE:ros2_robot>")
+    add_dependencies(test_component_ros2_world ros2_robot)
+    add_test(NAME example_ros2_robot_help COMMAND ros2_robot --help)
+    add_test(NAME example_ros2_robot_bad_argument COMMAND ros2_robot --no-such-flag)
+    set_tests_properties(example_ros2_robot_bad_argument PROPERTIES WILL_FAIL TRUE)
+  endif()
 endif()
 
 # Faults with real processes: publisher and node killed and restarted, damaged model files, a

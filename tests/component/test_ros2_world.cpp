@@ -14,7 +14,7 @@
 
 #include "dds_test_util.hpp"
 #include "people_msgsPubSubTypes.h"
-#include "sngnn2d/sim/geometry.hpp"
+#include "process_util.hpp"
 #include "sngnn2d/sim/world.hpp"
 #include "tf2_msgsPubSubTypes.h"
 
@@ -51,43 +51,19 @@ comp::geo::TransformStamped_ transform(const std::string& parent, const std::str
   return t;
 }
 
-// The room as map_server would publish it: 5 cm cells, the polygon's outside occupied for 0.3 m
-// (walls), unknown beyond, free inside; objects are not drawn (a static map holds walls).
+// The room's static map (sim::roomOccupancyGrid) as an OccupancyGrid_ message.
 comp::nav::OccupancyGrid_ roomGrid(const std::vector<Point2>& room) {
-  double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-  for (const auto& p : room) {
-    x0 = std::min(x0, p.x());
-    y0 = std::min(y0, p.y());
-    x1 = std::max(x1, p.x());
-    y1 = std::max(y1, p.y());
-  }
-  const double res = 0.05, margin = 1.0;
-  const auto w = static_cast<std::uint32_t>(std::ceil((x1 - x0 + 2 * margin) / res));
-  const auto h = static_cast<std::uint32_t>(std::ceil((y1 - y0 + 2 * margin) / res));
-  comp::nav::OccupancyGrid_ g;
-  g.header().frame_id("map");
-  g.info().resolution(static_cast<float>(res));
-  g.info().width(w);
-  g.info().height(h);
-  g.info().origin().position().x(x0 - margin);
-  g.info().origin().position().y(y0 - margin);
-  g.info().origin().orientation().w(1.0);
-  const auto walls = sim::polygonEdges(room);
-  std::vector<std::int8_t> data(static_cast<std::size_t>(w) * h, -1);
-  for (std::uint32_t j = 0; j < h; ++j) {
-    for (std::uint32_t i = 0; i < w; ++i) {
-      const Point2 c(x0 - margin + (i + 0.5) * res, y0 - margin + (j + 0.5) * res);
-      std::int8_t v = -1;
-      if (sim::pointInPolygon(c, room)) {
-        v = 0;
-      } else if (sim::distanceToSegments(c, walls) < 0.3) {
-        v = 100;
-      }
-      data[static_cast<std::size_t>(j) * w + i] = v;
-    }
-  }
-  g.data(data);
-  return g;
+  const adapters::OccupancyGrid g = sim::roomOccupancyGrid(room);
+  comp::nav::OccupancyGrid_ m;
+  m.header().frame_id(g.frame_id);
+  m.info().resolution(static_cast<float>(g.resolution));
+  m.info().width(g.width);
+  m.info().height(g.height);
+  m.info().origin().position().x(g.origin.x);
+  m.info().origin().position().y(g.origin.y);
+  m.info().origin().orientation(comp::quaternionFromYaw(g.origin.yaw));
+  m.data(g.data);
+  return m;
 }
 
 TEST(Ros2World, SimulatedWorldsThroughPeopleTfAndMapAgainstTheTrueScene) {
@@ -182,6 +158,38 @@ TEST(Ros2World, SimulatedWorldsThroughPeopleTfAndMapAgainstTheTrueScene) {
     EXPECT_LT(sum_mad / count, 0.1) << interactions;
   }
 }
+
+#ifdef SNGNN2D_ROS2_ROBOT_EXE
+// examples/ros2_robot, a process playing a ROS 2 robot from the simulator, drives the node's ROS 2
+// inputs: scenes are assembled at the people rate and answered, walls come from its map.
+TEST(Ros2World, Ros2RobotExampleDrivesTheNode) {
+  loadTestQos();
+  const int domain = kDomain + 1;
+  comp::ComponentConfig config = testConfig();
+  config.native_input = false;
+  config.ros2_namespaces = {"robot1"};
+  config.ros2_inputs.enabled = true;
+  auto node_participant = testParticipant(domain);
+  comp::Component node(*node_participant, config, shippedEngine(), testLogger());
+  Process robot({"--domain", std::to_string(domain), "--profile", kTestParticipantProfile,
+                 "--duration", "20", "--scenario", "C"},
+                SNGNN2D_ROS2_ROBOT_EXE);
+  ASSERT_TRUE(waitUntil([&] { return node.status().published >= 20; }, 20s))
+      << "assembled " << node.status().assembled_scenes << ", tf_failures "
+      << node.status().tf_failures << "\n"
+      << robot.output();
+  const auto s = node.status();
+  std::cout << "ros2_robot -> node: " << s.assembled_scenes << " scenes assembled, " << s.published
+            << " published, " << s.tf_failures << " TF failures, heading guesses "
+            << s.heading_from_velocity << " velocity / " << s.heading_from_memory << " memory / "
+            << s.heading_from_group << " group / " << s.heading_facing_robot << " robot\n";
+  EXPECT_EQ(s.rejected_invalid, 0u);
+  EXPECT_EQ(s.input_errors, 0u);
+  EXPECT_GT(s.heading_from_velocity, 0u) << "scenario C has walking people";
+  robot.signal(SIGTERM);
+  EXPECT_EQ(robot.wait(), 0) << robot.output();
+}
+#endif
 
 }  // namespace
 }  // namespace sngnn2d::test

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "sngnn2d/adapters/costmap.hpp"
 #include "sngnn2d/scene.hpp"
 #include "sngnn2d/sim/geometry.hpp"
 
@@ -139,6 +140,13 @@ Scene sceneInRobotFrame(const std::vector<Point2>& room, const std::vector<SimHu
                         const std::vector<SimObject>& objects,
                         const std::vector<InteractionPair>& interactions, const Point2& robot,
                         double robot_yaw);
+
+/// The room as map_server would publish its static map (ROS conventions, adapters::OccupancyGrid):
+/// cells of `resolution_m` over the room's bounding box plus 1 m, free (0) inside the polygon,
+/// occupied (100) within `wall_m` outside it, unknown (-1) beyond; frame "map"; objects are not
+/// drawn (a static map holds the walls). For examples/ros2_robot and the ROS 2 input tests.
+adapters::OccupancyGrid roomOccupancyGrid(const std::vector<Point2>& room,
+                                          double resolution_m = 0.05, double wall_m = 0.3);
 
 /// The segments of every interaction (from one entity's centre to the other's) [m].
 std::vector<Segment> interactionSegments(const std::vector<SimHuman>& humans,
