@@ -12,8 +12,14 @@
 #   --dynamic      then step 6, the dynamic set of issue 14 (docs/dynamics.md): 12000 scenes with
 #                  moving people (seed 2025), split by line 10000 / 1000 / 1000, labelled by the
 #                  dynamic teacher (bootstrap --dynamic) from the SNGNN-1D of step 1
-#   --dynamic-only step 1 (or --model-1d) and step 6 only
+#                  then step 7, the velocity-aware student on it (train-2d --graph-schema
+#                  dynamic, started from the static SNGNN-2D), its metrics next to the
+#                  static model's, and with --install models/sngnn2d-dynamic.model
+#   --dynamic-only step 1 (or --model-1d) and steps 6 and 7 only
 #   --model-1d FILE  use this SNGNN-1D instead of training one in step 1
+#   --model-2d FILE  start the student of step 7 from this static SNGNN-2D (default: step 4's,
+#                  or models/sngnn2d.model with --dynamic-only)
+#   --max-minutes-dynamic M   stop the student's training after the epoch that passes M minutes
 #   --threads N    worker threads of the bootstrap steps (default: all cores)
 #
 # Every step is resumable: run the same command again after an interruption and finished
@@ -25,6 +31,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 quick=0; install=0; work="$root/work"; max2d=0; dynamic=0; static=1; model1d=""; threads=()
+model2d=""; maxdyn=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) quick=1 ;;
@@ -34,6 +41,8 @@ while [ $# -gt 0 ]; do
     --dynamic) dynamic=1 ;;
     --dynamic-only) dynamic=1; static=0 ;;
     --model-1d) model1d="$2"; shift ;;
+    --model-2d) model2d="$2"; shift ;;
+    --max-minutes-dynamic) maxdyn="$2"; shift ;;
     --threads) threads=(--threads "$2"); shift ;;
     *) echo "train-all: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -43,8 +52,8 @@ if [ -n "$model1d" ] && [ ! -f "$model1d" ]; then
   echo "train-all: --model-1d $model1d: no such file" >&2
   exit 2
 fi
-if [ $static -eq 0 ] && [ $install -eq 1 ]; then
-  echo "train-all: --install needs the static steps (not with --dynamic-only)" >&2
+if [ -n "$model2d" ] && [ ! -f "$model2d" ]; then
+  echo "train-all: --model-2d $model2d: no such file" >&2
   exit 2
 fi
 data="${SNGNN2D_SOCNAV1_DIR:-$root/../shared/data/socnav1}"
@@ -60,11 +69,11 @@ if [ ! -x "$tool" ]; then bash "$root/scripts/build.sh"; fi
 if [ $quick -eq 1 ]; then
   n_train=240; n_dev=40; n_test=40; e1=3; e2=2; limit1=(--limit 400); b2=(--batch 8)
   w1=(--hidden-widths 16,16,16); w2=(--hidden-widths 12,12,12 --out-channels 6 --deconv-channels 6)
-  d_train=60; d_dev=20; d_test=20
+  d_train=60; d_dev=20; d_test=20; ed=2; bd=(--batch 8)
 else
   n_train=31191; n_dev=2970; n_test=2970; e1=60; e2=50; limit1=(); b2=(--batch 32 --lr 1.5e-3 --patience 8)
   w1=(); w2=()
-  d_train=10000; d_dev=1000; d_test=1000
+  d_train=10000; d_dev=1000; d_test=1000; ed=20; bd=(--batch 32 --lr 5e-4 --patience 8)
 fi
 mkdir -p "$work/1d" "$work/2d"
 seed=2024
@@ -158,9 +167,46 @@ if [ $dynamic -eq 1 ]; then
     done_or_some_skipped "$tool" bootstrap --model "$model1d" "${threads[@]}" --dynamic \
       --scenes "$dyn/scenes/$split.jsonl" --out "$dyn/bootstrap/$split" || exit 1
   done
-  # TODO(issue 14, part 3): train the dynamic student on $dyn/bootstrap/{train,dev} once the
-  # human node features carry vx, vy (a new graph schema version), evaluate it on
-  # $dyn/bootstrap/test next to the rollout baseline and the static model, and install it as
-  # models/sngnn2d-dynamic.model. Until then this step only builds the data.
-  echo "train-all: dynamic set in $dyn/bootstrap/{train,dev,test} (student: not yet, issue 14)"
+  echo "train-all: dynamic set in $dyn/bootstrap/{train,dev,test}"
+
+  echo "== 7. the velocity-aware student (graph schema dynamic) on the dynamic set"
+  if [ -z "$model2d" ]; then
+    if [ $static -eq 1 ]; then model2d="$work/2d/best.model"; else model2d="$root/models/sngnn2d.model"; fi
+  fi
+  # Without --mirror: the teacher (SNGNN-1D) is not left-right symmetric (the static SNGNN-2D,
+  # which reproduces it, has a map MSE of 0.00092 on the dynamic dev set and 0.00165 on its
+  # mirror), so mirrored samples teach a symmetrised map that the dev labels count as error; with
+  # --mirror the dev MSE stayed above the static model's for the 3 epochs run (docs/dynamics.md).
+  mkdir -p "$dyn/student"
+  if [ ! -f "$dyn/student/done.json" ]; then
+    done_or_some_skipped "$tool" train-2d --train "$dyn/bootstrap/train" --dev "$dyn/bootstrap/dev" \
+      --out "$dyn/student" --graph-schema dynamic --init "$model2d" --epochs $ed \
+      --seed 1 --max-minutes "$maxdyn" "${bd[@]}" > "$dyn/student/done.json.tmp" || exit 1
+    mv "$dyn/student/done.json.tmp" "$dyn/student/done.json"
+  fi
+  cat "$dyn/student/done.json"
+  evaluate() { done_or_some_skipped "$tool" eval --model "$1" --data "$2"; }
+  s_test=$(evaluate "$dyn/student/best.model" "$dyn/bootstrap/test") || exit 1
+  s_dev=$(evaluate "$dyn/student/best.model" "$dyn/bootstrap/dev") || exit 1
+  st_test=$(evaluate "$model2d" "$dyn/bootstrap/test") || exit 1
+  st_dev=$(evaluate "$model2d" "$dyn/bootstrap/dev") || exit 1
+  s_centre="null"
+  if [ -f "$data/dev.jsonl" ]; then
+    s_centre=$(evaluate "$dyn/student/best.model" "$data/dev.jsonl") || exit 1
+  fi
+  cat > "$dyn/metrics.json" <<EOF
+{
+"student_dynamic_test": $s_test,
+"student_dynamic_dev": $s_dev,
+"static_dynamic_test": $st_test,
+"static_dynamic_dev": $st_dev,
+"student_socnav1_dev_centre": $s_centre
+}
+EOF
+  cat "$dyn/metrics.json"
+  if [ $install -eq 1 ]; then
+    cp "$dyn/student/best.model" "$root/models/sngnn2d-dynamic.model"
+    cp "$dyn/metrics.json" "$root/models/metrics-dynamic.json"
+    echo "train-all: models/sngnn2d-dynamic.model installed"
+  fi
 fi

@@ -71,6 +71,7 @@ int runEval(const EvalArgs& a) {
   nlohmann::json out = {{"model", a.model},
                         {"model_name", engine->header().name},
                         {"model_version", engine->header().version},
+                        {"graph_schema", engine->header().graph_schema},
                         {"trained", engine->header().trained},
                         {"data", a.data},
                         {"metric", training::toString(r.metric)},

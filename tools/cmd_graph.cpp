@@ -1,9 +1,10 @@
 // `sngnn2d graph`: node and edge counts by type of each scene's graph, for inspection.
 //
-//   sngnn2d graph --scenes FILE.jsonl [--1d] [--model FILE]
+//   sngnn2d graph --scenes FILE.jsonl [--1d] [--graph-schema static|dynamic] [--model FILE]
 //
-// The geometry (grid size, area, feature scales) is the default 2D one, the entity-only 1D
-// graph with --1d, or the model's with --model. One block per scene on stdout.
+// The geometry (grid size, area, feature scales, graph schema) is the default 2D one, the
+// entity-only 1D graph with --1d, or the model's with --model (then a first line shows the
+// model's header: kind, graph schema, widths). One block per scene on stdout.
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <string>
@@ -22,15 +23,22 @@ struct GraphArgs {
   std::string scenes;
   std::string model;
   bool one_d = false;
+  std::string graph_schema = "static";
 };
 
 int runGraph(const GraphArgs& args) {
   GraphGeometry geo;
   try {
     if (!args.model.empty()) {
-      geo = graphGeometryOf(loadModel(args.model).header);
+      const ModelHeader h = loadModel(args.model).header;
+      geo = graphGeometryOf(h);
+      std::cout << "model '" << h.name << "' (" << h.version << "): kind " << toString(h.kind)
+                << ", graph_schema " << describeGraphSchema(h.graph_schema) << ", gnn_widths";
+      for (int w : h.gnn_widths) std::cout << " " << w;
+      std::cout << ", trained " << (h.trained ? "true" : "false") << "\n";
     } else {
       geo.with_grid = !args.one_d;
+      geo.schema = graphSchemaFromString(args.graph_schema);
     }
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d graph: " << e.what() << "\n";
@@ -56,7 +64,8 @@ int runGraph(const GraphArgs& args) {
     std::cout << "scene " << rec.line_number << " '" << rec.scene->identifier
               << "': " << g.num_nodes << " nodes (grid " << g.grid_n * g.grid_n
               << ", room 1, human " << g.num_humans << ", object " << g.num_objects << ", wall "
-              << g.num_walls << "), " << g.numEdges() << " edges\n";
+              << g.num_walls << "), " << g.numEdges() << " edges, " << g.num_features
+              << " features per node\n";
     for (int r = 0; r < kNumRelations; ++r) {
       if (g.relations[r].numEdges() == 0) continue;
       std::cout << "  " << relationName(r) << ": " << g.relations[r].numEdges() << "\n";
@@ -72,7 +81,11 @@ void registerGraph(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("graph", "Print node and edge counts by type per scene");
   cmd->add_option("--scenes", args->scenes, "Scenes, SocNav1 JSON lines")->required();
   cmd->add_flag("--1d", args->one_d, "The entity-only graph of SNGNN-1D (no grid)");
-  cmd->add_option("--model", args->model, "Take the geometry from this model file");
+  cmd->add_option("--graph-schema", args->graph_schema,
+                  "Node features without --model: static (21) or dynamic (23, human vx, vy too)")
+      ->check(CLI::IsMember({"static", "dynamic", "1", "2"}));
+  cmd->add_option("--model", args->model,
+                  "Take the geometry and graph schema from this model file (and show its header)");
   cmd->callback([args, &exit_code] { exit_code = runGraph(*args); });
 }
 

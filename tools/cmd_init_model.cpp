@@ -3,7 +3,7 @@
 //
 //   sngnn2d init-model --seed N --out FILE [--kind 2d|1d] [--hidden-widths 24,24,...]
 //                      [--out-channels C] [--bases B] [--deconv-channels D]
-//                      [--activation elu|leaky_relu|relu|tanh]
+//                      [--activation elu|leaky_relu|relu|tanh] [--graph-schema static|dynamic]
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <string>
@@ -24,12 +24,14 @@ struct InitArgs {
   int bases = ArchitectureOptions{}.num_bases;
   int deconv_channels = ArchitectureOptions{}.deconv1_channels;
   std::string activation = "elu";
+  std::string graph_schema = "static";
 };
 
 int runInit(const InitArgs& args) {
   try {
     ArchitectureOptions arch;
     arch.kind = modelKindFromString(args.kind);
+    arch.schema = graphSchemaFromString(args.graph_schema);
     arch.hidden_widths = args.hidden_widths;
     arch.gnn_out_channels = args.out_channels;
     arch.num_bases = args.bases;
@@ -39,7 +41,8 @@ int runInit(const InitArgs& args) {
     const Model m = initRandomModel(arch, args.seed);
     saveModel(m, args.out);
     std::cout << "wrote untrained " << toString(m.header.kind) << " model " << args.out << " (seed "
-              << args.seed << ", widths";
+              << args.seed << ", graph schema " << describeGraphSchema(m.header.graph_schema)
+              << ", widths";
     for (int w : m.header.gnn_widths) std::cout << " " << w;
     std::cout << ")\n";
     return kExitOk;
@@ -60,7 +63,7 @@ void registerInitModel(CLI::App& app, int& exit_code) {
   cmd->add_option("--kind", args->kind, "2d (map) or 1d (one score)")
       ->check(CLI::IsMember({"1d", "2d"}));
   cmd->add_option("--hidden-widths", args->hidden_widths,
-                  "Widths of the hidden R-GCN layers (the input has 21 features)")
+                  "Widths of the hidden R-GCN layers (the input width is the schema's: 21 or 23)")
       ->delimiter(',');
   cmd->add_option("--out-channels", args->out_channels, "Channels C of the last R-GCN layer (2d)");
   cmd->add_option("--bases", args->bases, "Basis matrices per R-GCN layer");
@@ -68,6 +71,10 @@ void registerInitModel(CLI::App& app, int& exit_code) {
                   "Channels of the first transposed convolution (2d)");
   cmd->add_option("--activation", args->activation, "Hidden activation")
       ->check(CLI::IsMember({"elu", "leaky_relu", "relu", "tanh"}));
+  cmd->add_option("--graph-schema", args->graph_schema,
+                  "Node features the model reads: static (1, 21 features) or dynamic (2, 23: "
+                  "human vx, vy too)")
+      ->check(CLI::IsMember({"static", "dynamic", "1", "2"}));
   cmd->callback([args, &exit_code] { exit_code = runInit(*args); });
 }
 

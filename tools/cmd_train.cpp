@@ -5,7 +5,11 @@
 //       SNGNN-1D on SocNav1 ratings: target score / 100, the dataset's mirror augmentation
 //       (left-right) on the training set, early stopping on the dev set.
 //   sngnn2d train-2d --train DIR --dev DIR --out DIR [options]
-//       SNGNN-2D on bootstrapped maps (folders written by `sngnn2d bootstrap`).
+//       SNGNN-2D on bootstrapped maps (folders written by `sngnn2d bootstrap`); --mirror adds
+//       each training sample's left-right mirror (scene with velocities, and map).
+//   --graph-schema static|dynamic: the node features of the model trained (docs/conventions.md);
+//       dynamic adds each human's vx, vy. A static --init model is widened to dynamic with zero
+//       weights for the new inputs, so training starts from its maps.
 //
 // Both write DIR/best.model, DIR/last.ckpt (resume by running the same command again),
 // DIR/log.jsonl (one line per epoch) and print a JSON summary on stdout.
@@ -32,12 +36,16 @@ struct TrainArgs {
   std::vector<int> hidden_widths = ArchitectureOptions{}.hidden_widths;
   std::string activation = "elu";
   bool no_mirror = false;
+  bool mirror_maps = false;
+  std::string graph_schema = "static";
 };
 
 int runTrain(TrainArgs a, ModelKind kind) {
   training::TrainJob& job = a.job;
   job.kind = kind;
   job.mirror = !a.no_mirror;
+  job.mirror_maps = a.mirror_maps;
+  job.schema = graphSchemaFromString(a.graph_schema);  // checked by CLI11
   job.arch.hidden_widths = a.hidden_widths;
   job.arch.hidden_activation = activationFromString(a.activation);  // checked by CLI11
   job.arch.gnn_output_activation = job.arch.hidden_activation;
@@ -107,6 +115,10 @@ void addCommon(CLI::App* cmd, TrainArgs& a) {
   cmd->add_option("--patience", j.patience, "Epochs without dev improvement before stopping");
   cmd->add_option("--max-minutes", j.max_minutes, "Stop after the epoch that passes this time");
   cmd->add_option("--limit", j.limit, "Use only the first N training scenes (smoke runs)");
+  cmd->add_option("--graph-schema", a.graph_schema,
+                  "Node features of the model: static (21) or dynamic (23: human vx, vy too); "
+                  "a static --init model is widened with zero weights for the new inputs")
+      ->check(CLI::IsMember({"static", "dynamic", "1", "2"}));
 }
 
 constexpr const char* kExitHelp =
@@ -131,6 +143,8 @@ void registerTrain(CLI::App& app, int& exit_code) {
       "train-2d", std::string("Train SNGNN-2D on a bootstrapped map set.") + kExitHelp);
   c2->add_option("--train", a2->job.train, "Bootstrap folder (training)")->required();
   c2->add_option("--dev", a2->job.dev, "Bootstrap folder (dev)")->required();
+  c2->add_flag("--mirror", a2->mirror_maps,
+               "Add each training sample's left-right mirror (scene, velocities and map)");
   addCommon(c2, *a2);
   c2->callback([a2, &exit_code] { exit_code = runTrain(*a2, ModelKind::Map2D); });
 }

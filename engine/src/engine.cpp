@@ -85,7 +85,7 @@ struct Engine::Impl {
     const std::size_t need = static_cast<std::size_t>(g.num_nodes) * max_width;
     if (ws.a.size() < need) ws.a.resize(need);
     if (ws.b.size() < need) ws.b.resize(need);
-    ConstRowMap h(g.features.data(), g.num_nodes, kNumFeatures);
+    ConstRowMap h(g.features.data(), g.num_nodes, g.num_features);
     float* next = ws.a.data();
     float* other = ws.b.data();
     for (const RgcnLayer& layer : layers) {
@@ -122,6 +122,21 @@ struct Engine::Impl {
       deconvForward(layer, size, image, dst, ws.cols);
       new (&image) ConstRowMap(dst_data, pixels, layer.out_channels);
       size = osize;
+    }
+  }
+
+  // A graph of another schema than the model's (a static graph for a dynamic model, or the
+  // reverse) would be read with the wrong row width: refused.
+  void checkSchema(const Graph& g, const char* where) const {
+    const int want = model.header.gnn_widths.front();
+    if (static_cast<int>(g.schema) != model.header.graph_schema || g.num_features != want ||
+        g.features.size() != static_cast<std::size_t>(g.num_nodes) * g.num_features) {
+      throw ConfigError(std::string(where) + ": the graph is of schema " +
+                        describeGraphSchema(static_cast<int>(g.schema)) + " with " +
+                        std::to_string(g.num_features) + " features per node; model '" +
+                        model.header.name + "' expects schema " +
+                        describeGraphSchema(model.header.graph_schema) +
+                        "; build the graph with this engine's graphBuilder()");
     }
   }
 
@@ -192,6 +207,7 @@ void Engine::forward(const Graph& graph, MapF& out) const {
     throw ConfigError("Engine::forward: graph grid_n = " + std::to_string(graph.grid_n) +
                       ", the model's is " + std::to_string(impl_->model.header.grid_n));
   }
+  impl_->checkSchema(graph, "Engine::forward");
   const Impl::Lease ws(*impl_);
   impl_->forward2d(graph, *ws, out);
 }
@@ -202,6 +218,7 @@ float Engine::forwardScore(const Graph& graph) const {
   if (graph.grid_n != 0)
     throw ConfigError(
         "Engine::forwardScore: the graph has a grid; build it with this engine's graphBuilder()");
+  impl_->checkSchema(graph, "Engine::forwardScore");
   const Impl::Lease ws(*impl_);
   return impl_->runGnn(graph, *ws)(graph.room_node, 0);
 }

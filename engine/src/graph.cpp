@@ -110,6 +110,39 @@ void setPose(float* row, int block, double x, double y, double yaw, double scale
 
 }  // namespace
 
+int numFeatures(GraphSchema schema) {
+  switch (schema) {
+    case GraphSchema::Static:
+      return kNumFeatures;
+    case GraphSchema::Dynamic:
+      return kNumFeaturesDynamic;
+  }
+  throw ConfigError("numFeatures: graph schema " + std::to_string(static_cast<int>(schema)) +
+                    " is unknown; this engine builds 1 (static) and 2 (dynamic)");
+}
+
+bool isKnownGraphSchema(int value) {
+  return value == static_cast<int>(GraphSchema::Static) ||
+         value == static_cast<int>(GraphSchema::Dynamic);
+}
+
+std::string toString(GraphSchema schema) {
+  return schema == GraphSchema::Dynamic ? "dynamic" : "static";
+}
+
+GraphSchema graphSchemaFromString(const std::string& name) {
+  if (name == "static" || name == "1") return GraphSchema::Static;
+  if (name == "dynamic" || name == "2") return GraphSchema::Dynamic;
+  throw ConfigError("graph schema '" + name + "' is not 'static' (1) or 'dynamic' (2)");
+}
+
+std::string describeGraphSchema(int value) {
+  if (!isKnownGraphSchema(value)) return std::to_string(value) + " (unknown)";
+  const auto schema = static_cast<GraphSchema>(value);
+  return std::to_string(value) + " (" + toString(schema) + ", " +
+         std::to_string(numFeatures(schema)) + " node features)";
+}
+
 const char* relationName(int relation) {
   return relation >= 0 && relation < kNumRelations ? kRelationNames[relation] : "unknown";
 }
@@ -137,12 +170,19 @@ GraphBuilder::GraphBuilder(const GraphGeometry& geometry) : geometry_(geometry) 
   check::positive(geometry_.position_scale_m, "GraphBuilder", "position_scale_m");
   check::positive(geometry_.count_scale, "GraphBuilder", "count_scale");
   check::positive(geometry_.max_wall_segment_m, "GraphBuilder", "max_wall_segment_m");
+  if (!isKnownGraphSchema(static_cast<int>(geometry_.schema))) {
+    throw ConfigError(
+        "GraphBuilder: schema = " + std::to_string(static_cast<int>(geometry_.schema)) +
+        " is unknown; this engine builds 1 (static) and 2 (dynamic)");
+  }
+  num_features_ = numFeatures(geometry_.schema);
   if (!geometry_.with_grid) return;
   const int n = geometry_.grid_n;
-  grid_features_.assign(static_cast<std::size_t>(n) * n * kNumFeatures, 0.0f);
+  const auto nf = static_cast<std::size_t>(num_features_);
+  grid_features_.assign(static_cast<std::size_t>(n) * n * nf, 0.0f);
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
-      float* row = &grid_features_[static_cast<std::size_t>(i * n + j) * kNumFeatures];
+      float* row = &grid_features_[static_cast<std::size_t>(i * n + j) * nf];
       row[feature::kType + static_cast<int>(NodeType::Grid)] = 1.0f;
       const Point2 c = gridNodeCentre(i, j);
       row[feature::kGrid + 0] = static_cast<float>(c.x() / geometry_.position_scale_m);
@@ -203,6 +243,9 @@ void GraphBuilder::build(const Scene& scene, Graph& g) const {
       [&](const Point2&, const Point2&, const Point2&, const Point2&) { ++num_walls; });
 
   g.grid_n = geo.with_grid ? geo.grid_n : 0;
+  g.schema = geo.schema;
+  g.num_features = num_features_;
+  const auto nf = static_cast<std::size_t>(num_features_);
   g.room_node = grid_nodes;
   g.first_human = g.room_node + 1;
   g.num_humans = static_cast<int>(scene.humans.size());
@@ -213,7 +256,7 @@ void GraphBuilder::build(const Scene& scene, Graph& g) const {
   g.num_nodes = g.first_wall + num_walls;
 
   g.types.assign(g.num_nodes, NodeType::Grid);
-  g.features.assign(static_cast<std::size_t>(g.num_nodes) * kNumFeatures, 0.0f);
+  g.features.assign(static_cast<std::size_t>(g.num_nodes) * nf, 0.0f);
   if (grid_nodes > 0) std::copy(grid_features_.begin(), grid_features_.end(), g.features.begin());
   for (int r = 0; r < kNumRelations; ++r) {
     if (geo.with_grid && r >= static_cast<int>(Relation::GridSelf)) {
@@ -223,9 +266,7 @@ void GraphBuilder::build(const Scene& scene, Graph& g) const {
     }
   }
 
-  const auto row = [&](int node) {
-    return &g.features[static_cast<std::size_t>(node) * kNumFeatures];
-  };
+  const auto row = [&](int node) { return &g.features[static_cast<std::size_t>(node) * nf]; };
   const auto setType = [&](int node, NodeType t) {
     g.types[node] = t;
     row(node)[feature::kType + static_cast<int>(t)] = 1.0f;
@@ -250,6 +291,10 @@ void GraphBuilder::build(const Scene& scene, Graph& g) const {
     const int node = g.first_human + k;
     setType(node, NodeType::Human);
     setPose(row(node), feature::kHuman, hu.x, hu.y, hu.yaw, geo.position_scale_m);
+    if (geo.schema == GraphSchema::Dynamic) {
+      row(node)[feature::kHumanVelocity + 0] = static_cast<float>(hu.vx / kSpeedScaleMps);
+      row(node)[feature::kHumanVelocity + 1] = static_cast<float>(hu.vy / kSpeedScaleMps);
+    }
     addEdge(g, Relation::HumanToRoom, node, g.room_node);
     addEdge(g, Relation::RoomToHuman, g.room_node, node);
     ground(node, Point2(hu.x, hu.y), Relation::HumanToGrid, Relation::GridToHuman);

@@ -89,9 +89,10 @@ void Model::check() const {
   const auto fail = [](const std::string& m) { throw ConfigError("Model::check: " + m); };
   if (h.kind != ModelKind::Score1D && h.kind != ModelKind::Map2D)
     fail("kind = " + std::to_string(static_cast<int>(h.kind)) + " is not a ModelKind");
-  if (h.graph_schema != kGraphSchemaVersion) {
-    fail("graph_schema = " + std::to_string(h.graph_schema) + ", this engine builds schema " +
-         std::to_string(kGraphSchemaVersion));
+  if (!isKnownGraphSchema(h.graph_schema)) {
+    fail("graph_schema = " + std::to_string(h.graph_schema) + " is unknown (input width " +
+         (h.gnn_widths.empty() ? std::string("none") : std::to_string(h.gnn_widths.front())) +
+         "): this engine builds " + describeGraphSchema(1) + " and " + describeGraphSchema(2));
   }
   if (h.num_relations != kNumRelations) {
     fail("num_relations = " + std::to_string(h.num_relations) + ", this engine has " +
@@ -103,9 +104,11 @@ void Model::check() const {
     fail("gnn_widths has " + std::to_string(h.gnn_widths.size()) + " entries; need 2 to " +
          std::to_string(kMaxModelLayers + 1));
   }
-  if (h.gnn_widths.front() != kNumFeatures) {
-    fail("gnn_widths[0] = " + std::to_string(h.gnn_widths.front()) + ", the graph has " +
-         std::to_string(kNumFeatures) + " features");
+  const int features = numFeatures(static_cast<GraphSchema>(h.graph_schema));
+  if (h.gnn_widths.front() != features) {
+    fail("input width gnn_widths[0] = " + std::to_string(h.gnn_widths.front()) +
+         " does not match graph_schema " + describeGraphSchema(h.graph_schema) + ", which needs " +
+         std::to_string(features));
   }
   for (std::size_t k = 0; k < h.gnn_widths.size(); ++k) {
     if (h.gnn_widths[k] < 1 || h.gnn_widths[k] > kMaxModelWidth) {
@@ -187,6 +190,8 @@ GraphGeometry graphGeometryOf(const ModelHeader& h) {
   }
   g.position_scale_m = h.position_scale_m;
   g.count_scale = h.count_scale;
+  g.schema = isKnownGraphSchema(h.graph_schema) ? static_cast<GraphSchema>(h.graph_schema)
+                                                : GraphSchema::Static;
   return g;
 }
 

@@ -124,7 +124,8 @@ ModelHeader headerFromJson(const json& j) {
     }
     h.seed = seed.get<std::uint64_t>();
   }
-  h.graph_schema = intField(j, "graph_schema");
+  // Optional: files written before the dynamic schema existed may lack it; they are static.
+  h.graph_schema = j.contains("graph_schema") ? intField(j, "graph_schema") : kGraphSchemaVersion;
   h.num_relations = intField(j, "num_relations");
   h.num_bases = intField(j, "num_bases");
   {

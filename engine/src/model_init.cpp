@@ -18,7 +18,8 @@ Model initRandomModel(const ArchitectureOptions& arch, std::uint64_t seed) {
   h.seed = seed;
   h.num_relations = kNumRelations;
   h.num_bases = arch.num_bases;
-  h.gnn_widths.push_back(kNumFeatures);
+  h.graph_schema = static_cast<int>(arch.schema);
+  h.gnn_widths.push_back(numFeatures(arch.schema));
   for (int w : arch.hidden_widths) h.gnn_widths.push_back(w);
   h.hidden_activation = arch.hidden_activation;
   if (arch.kind == ModelKind::Score1D) {

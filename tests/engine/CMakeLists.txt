@@ -7,3 +7,5 @@ sngnn2d_add_test(test_engine SOURCES test_engine.cpp LIBS sngnn2d::engine)
 sngnn2d_add_test(test_trained_model SOURCES test_trained_model.cpp LIBS sngnn2d::engine)
 sngnn2d_add_test(test_base SOURCES test_base.cpp LIBS sngnn2d::engine)
 sngnn2d_add_test(test_interactions SOURCES test_interactions.cpp LIBS sngnn2d::engine)
+sngnn2d_add_test(test_graph_schema SOURCES test_graph_schema.cpp
+  LIBS sngnn2d::engine nlohmann_json::nlohmann_json)

@@ -224,5 +224,88 @@ TEST_F(TrainRecipe, TwoDRunOnABootstrappedSetAndWhatIsRefused) {
   EXPECT_THROW(loadTrainData(bad), std::runtime_error);
 }
 
+// The student's recipe (issue 14): a dynamic-schema run on a set of moving people, each sample
+// followed by its mirror (velocities and map too), started from a static model widened with zero
+// weights for the velocity inputs.
+TEST_F(TrainRecipe, TwoDDynamicRunMirrorsSamplesAndWidensAStaticInit) {
+  BootstrapJob bs;
+  ArchitectureOptions a1;
+  a1.kind = ModelKind::Score1D;
+  a1.hidden_widths = {6, 6};
+  bs.model = initRandomModel(a1, 2);
+  bs.shard_size = 4;
+  bs.threads = 2;
+  GeneratorOptions motion;
+  motion.motion.enabled = true;
+  motion.motion.standing_fraction = 0.0;
+  for (const char* split : {"train", "dev"}) {
+    writeSceneFile(dir_ / (std::string(split) + ".jsonl"), 19, split[0] == 't' ? 0 : 50, 5, motion);
+    bs.scenes_file = dir_ / (std::string(split) + ".jsonl");
+    bs.out_dir = dir_ / split;
+    runBootstrap(bs);
+  }
+  TrainJob job = tinyJob(ModelKind::Map2D);
+  job.train = dir_ / "train";
+  job.dev = dir_ / "dev";
+  job.epochs = 1;
+  job.mirror_maps = true;
+  job.schema = GraphSchema::Dynamic;
+  const TrainData data = loadTrainData(job);
+  const Dataset plain = bootstrapDataset(job.train);
+  ASSERT_EQ(data.train.size(), 2 * plain.size());
+  EXPECT_EQ(data.dev.size(), 5u);  // the dev set is never mirrored
+  bool some_vy = false;
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    const Scene& s = data.train.scenes[2 * i];
+    const Scene& m = data.train.scenes[2 * i + 1];
+    ASSERT_EQ(s.humans.size(), m.humans.size());
+    for (std::size_t k = 0; k < s.humans.size(); ++k) {
+      EXPECT_EQ(m.humans[k].y, -s.humans[k].y);
+      EXPECT_EQ(m.humans[k].vx, s.humans[k].vx);
+      EXPECT_EQ(m.humans[k].vy, -s.humans[k].vy);
+      some_vy = some_vy || s.humans[k].vy != 0.0;
+    }
+    const float* map = data.train.maps.data() + 2 * i * kMapCells;
+    const float* mirrored = map + kMapCells;
+    for (int r = 0; r < kMapSize; r += 9) {
+      for (int c = 0; c < kMapSize; c += 5) {
+        EXPECT_EQ(mirrored[r * kMapSize + c], map[r * kMapSize + kMapSize - 1 - c]);
+        EXPECT_EQ(map[r * kMapSize + c], plain.maps[i * kMapCells + r * kMapSize + c]);
+      }
+    }
+  }
+  EXPECT_TRUE(some_vy) << "the scenes must carry velocities for the mirror to be checked";
+
+  // A random dynamic model without --init; with a static init, the init widened.
+  EXPECT_EQ(initialModel(job).header.gnn_widths.front(), 23);
+  ArchitectureOptions a2;
+  a2.hidden_widths = {6, 6};
+  a2.gnn_out_channels = 4;
+  a2.deconv1_channels = 4;
+  const Model static_init = initRandomModel(a2, 4);
+  saveModel(static_init, dir_ / "static.model");
+  job.init = dir_ / "static.model";
+  const Model init = initialModel(job);
+  EXPECT_EQ(init.header.graph_schema, 2);
+  EXPECT_EQ(init.header.gnn_widths.front(), 23);
+  // Widened with zero weights: the static model's maps, whatever the velocities.
+  const Engine widened(init), original(static_init);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(widened.infer(data.train.scenes[i]), original.infer(data.train.scenes[i]));
+  }
+  const TrainSummary s = runTraining(job, data, init);
+  const Engine engine(loadModel(s.model));
+  EXPECT_EQ(engine.header().graph_schema, 2);
+  EXPECT_EQ(s.train_mse, engineMse(engine, plain));  // on the samples as bootstrapped
+  EXPECT_EQ(s.dev_mse, engineMse(engine, data.dev));
+
+  // A dynamic model cannot be narrowed back to the static schema.
+  saveModel(init, dir_ / "dynamic.model");
+  TrainJob narrow = job;
+  narrow.schema = GraphSchema::Static;
+  narrow.init = dir_ / "dynamic.model";
+  EXPECT_THROW(initialModel(narrow), ConfigError);
+}
+
 }  // namespace
 }  // namespace sngnn2d::training

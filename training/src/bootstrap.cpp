@@ -94,11 +94,14 @@ void MapSampler::sample(const Scene& scene, MapF& out) {
       dst.offsets.push_back(count * e);
     }
     // Features: the base rows with every entity's position shifted by the cell centre.
-    g.features.resize(static_cast<std::size_t>(g.num_nodes) * kNumFeatures);
+    const auto nf = static_cast<std::size_t>(base_.num_features);
+    g.schema = base_.schema;
+    g.num_features = base_.num_features;
+    g.features.resize(static_cast<std::size_t>(g.num_nodes) * nf);
     for (int b = 0; b < count; ++b) {
       const int cell = first + b;
       const Point2 shift = cellCentre({cell / kMapSize, cell % kMapSize}) / position_scale_m_;
-      float* rows = g.features.data() + static_cast<std::size_t>(b) * n * kNumFeatures;
+      float* rows = g.features.data() + static_cast<std::size_t>(b) * n * nf;
       std::copy(base_.features.begin(), base_.features.end(), rows);
       for (int node = 0; node < n; ++node) {
         const NodeType t = base_.types[node];
@@ -107,7 +110,7 @@ void MapSampler::sample(const Scene& scene, MapF& out) {
                           : t == NodeType::Wall   ? kPositionColumns[2]
                                                   : -1;
         if (block < 0) continue;
-        float* row = rows + static_cast<std::size_t>(node) * kNumFeatures;
+        float* row = rows + static_cast<std::size_t>(node) * nf;
         row[block] -= static_cast<float>(shift.x());
         row[block + 1] -= static_cast<float>(shift.y());
       }
@@ -115,7 +118,7 @@ void MapSampler::sample(const Scene& scene, MapF& out) {
     const std::size_t need = static_cast<std::size_t>(g.num_nodes) * max_width_;
     if (a_.size() < need) a_.resize(need);
     if (b_.size() < need) b_.resize(need);
-    ConstRowMap h(g.features.data(), g.num_nodes, kNumFeatures);
+    ConstRowMap h(g.features.data(), g.num_nodes, g.num_features);
     float* next = a_.data();
     float* other = b_.data();
     for (const RgcnLayer& layer : layers_) {

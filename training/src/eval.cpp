@@ -43,16 +43,31 @@ SocNav1Dataset socnavDataset(const std::filesystem::path& file, bool mirror, std
   return out;
 }
 
-Dataset bootstrapDataset(const std::filesystem::path& dir, std::size_t limit) {
+Dataset bootstrapDataset(const std::filesystem::path& dir, std::size_t limit, bool mirror) {
   Dataset d;
   std::vector<BootstrapSample> samples = readBootstrapSet(dir);
   if (limit && samples.size() > limit) samples.resize(limit);
-  d.maps.reserve(samples.size() * kMapCells);
+  d.maps.reserve(samples.size() * kMapCells * (mirror ? 2 : 1));
   for (BootstrapSample& s : samples) {
-    d.scenes.push_back(std::move(s.scene));
-    d.maps.insert(d.maps.end(), s.map.data(), s.map.data() + kMapCells);
+    const float* map = s.map.data();
+    d.maps.insert(d.maps.end(), map, map + kMapCells);
+    if (mirror) {
+      d.scenes.push_back(s.scene);
+      d.scenes.push_back(mirrorLeftRight(s.scene));
+      appendMirroredMap(map, d.maps);
+    } else {
+      d.scenes.push_back(std::move(s.scene));
+    }
   }
   return d;
+}
+
+void appendMirroredMap(const float* map, std::vector<float>& out) {
+  // y -> -y: column c (y = 4 - c s) goes to column kMapSize - 1 - c (docs/conventions.md).
+  for (int r = 0; r < kMapSize; ++r) {
+    const float* row = map + static_cast<std::size_t>(r) * kMapSize;
+    for (int c = kMapSize - 1; c >= 0; --c) out.push_back(row[c]);
+  }
 }
 
 std::string toString(EvalMetric metric) {

@@ -204,7 +204,7 @@ TrainData loadTrainData(const TrainJob& job) {
   job.validate();
   TrainData d;
   if (job.kind == ModelKind::Map2D) {
-    d.train = bootstrapDataset(job.train, job.limit);
+    d.train = bootstrapDataset(job.train, job.limit, job.mirror_maps);
     d.dev = bootstrapDataset(job.dev);
   } else {
     SocNav1Dataset train = socnavDataset(job.train, job.mirror, job.limit);
@@ -224,6 +224,42 @@ TrainData loadTrainData(const TrainJob& job) {
   return d;
 }
 
+Model widenToSchema(const Model& model, GraphSchema schema) {
+  const int from = model.header.graph_schema;
+  if (from == static_cast<int>(schema)) return model;
+  if (from != static_cast<int>(GraphSchema::Static) || schema != GraphSchema::Dynamic) {
+    throw ConfigError("widenToSchema: a model of graph schema " + describeGraphSchema(from) +
+                      " cannot be made one of schema " +
+                      describeGraphSchema(static_cast<int>(schema)) +
+                      " (only static to dynamic, which adds inputs)");
+  }
+  model.check();
+  Model out = model;
+  const int in = model.header.gnn_widths.front();
+  const int wide = numFeatures(schema);
+  const int width = model.header.gnn_widths[1];
+  out.header.graph_schema = static_cast<int>(schema);
+  out.header.gnn_widths.front() = wide;
+  // [B, in, out] and [in, out], row-major: the new input rows (the last ones) are zero.
+  const auto widen = [&](const Tensor& t, std::uint32_t blocks) {
+    Tensor w;
+    w.dims = t.dims;
+    w.dims[w.dims.size() - 2] = static_cast<std::uint32_t>(wide);
+    w.data.assign(static_cast<std::size_t>(blocks) * wide * width, 0.0f);
+    for (std::uint32_t b = 0; b < blocks; ++b) {
+      std::copy_n(t.data.begin() + static_cast<std::ptrdiff_t>(b) * in * width,
+                  static_cast<std::size_t>(in) * width,
+                  w.data.begin() + static_cast<std::ptrdiff_t>(b) * wide * width);
+    }
+    return w;
+  };
+  const Tensor& basis = model.tensor("gnn.0.basis");
+  out.tensors["gnn.0.basis"] = widen(basis, basis.dims[0]);
+  out.tensors["gnn.0.self"] = widen(model.tensor("gnn.0.self"), 1);
+  out.check();
+  return out;
+}
+
 Model initialModel(const TrainJob& job) {
   Model init;
   if (!job.init.empty()) {
@@ -233,9 +269,15 @@ Model initialModel(const TrainJob& job) {
                         toString(init.header.kind) + " model; " + job.name() + " needs a " +
                         toString(job.kind) + " model");
     }
+    try {
+      init = widenToSchema(init, job.schema);
+    } catch (const ConfigError& e) {
+      throw ConfigError("initialModel: '" + job.init.string() + "': " + e.what());
+    }
   } else {
     ArchitectureOptions arch = job.arch;
     arch.kind = job.kind;
+    arch.schema = job.schema;
     init = initRandomModel(arch, job.seed);
   }
   init.header.name = job.kind == ModelKind::Map2D ? "sngnn2d" : "sngnn1d";
@@ -278,11 +320,17 @@ TrainSummary runTraining(const TrainJob& job, const TrainData& data, const Model
   // figure on the scenes as rated, without their mirrored copies.
   summary.model = job.out_dir / "best.model";
   const Engine engine(loadModel(summary.model));
-  if (job.kind == ModelKind::Score1D && job.mirror) {
+  const bool mirrored = job.kind == ModelKind::Score1D ? job.mirror : job.mirror_maps;
+  if (mirrored) {
     Dataset plain;
     for (std::size_t i = 0; i < data.train.size(); i += 2) {  // scene, mirrored scene, ...
       plain.scenes.push_back(data.train.scenes[i]);
-      plain.scores.push_back(data.train.scores[i]);
+      if (data.train.isMap()) {
+        const auto* map = data.train.maps.data() + i * kMapCells;
+        plain.maps.insert(plain.maps.end(), map, map + kMapCells);
+      } else {
+        plain.scores.push_back(data.train.scores[i]);
+      }
     }
     summary.train_mse = engineMse(engine, plain);
   } else {

@@ -193,8 +193,14 @@ void Network<T>::checkSample(const Sample& sample, const char* where) const {
          std::to_string(header_.grid_n));
   }
   if (!is2d && g.grid_n != 0) fail("a 1d model needs a graph without grid (grid_n = 0)");
+  if (static_cast<int>(g.schema) != header_.graph_schema ||
+      g.num_features != header_.gnn_widths.front()) {
+    fail("graph of schema " + describeGraphSchema(static_cast<int>(g.schema)) + " with " +
+         std::to_string(g.num_features) + " features per node; the model expects schema " +
+         describeGraphSchema(header_.graph_schema));
+  }
   if (g.num_nodes < 1 ||
-      g.features.size() != static_cast<std::size_t>(g.num_nodes) * kNumFeatures) {
+      g.features.size() != static_cast<std::size_t>(g.num_nodes) * g.num_features) {
     fail("graph has " + std::to_string(g.features.size()) + " feature values for " +
          std::to_string(g.num_nodes) + " nodes");
   }
@@ -221,7 +227,7 @@ void Network<T>::forward(const Graph& g, Workspace<T>& ws) const {
                    [](float v) { return static_cast<T>(v); });
     h_data = ws.features_.data();
   }
-  int h_cols = kNumFeatures;
+  int h_cols = g.num_features;
   for (std::size_t l = 0; l < rgcn_.size(); ++l) {
     const RgcnWeights<T>& w = rgcn_[l];
     MatrixMap<T> out = viewOf(ws.acts_[l], nodes, w.out);

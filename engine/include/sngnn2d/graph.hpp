@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "sngnn2d/scene.hpp"
@@ -15,8 +16,20 @@ namespace sngnn2d {
 /// Row-major dynamic float matrix: activations are stored one node per row.
 using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-/// Features per node: type one-hot (5) | human (4) | object (4) | room (2) | wall (4) | grid (2).
+/// Graph schema: which node features the graph carries, so which input a model was trained on.
+/// The number is the model header's `graph_schema` (docs/conventions.md, "Node features").
+enum class GraphSchema : int {
+  Static = 1,   ///< 21 features; no velocities (SocNav1's static scenes; the shipped models)
+  Dynamic = 2,  ///< 23 features: the static ones, then each human's robot-frame vx, vy
+};
+/// Features per node of the static schema: type one-hot (5) | human (4) | object (4) | room (2) |
+/// wall (4) | grid (2).
 inline constexpr int kNumFeatures = 21;
+/// Features per node of the dynamic schema: the static 21, then human velocity (2).
+inline constexpr int kNumFeaturesDynamic = 23;
+/// Velocities in features are divided by this [m/s] (dynamic schema): a walker's 0.3 .. 1.5 m/s
+/// gives features of the order of the cos / sin of its heading.
+inline constexpr double kSpeedScaleMps = 1.0;
 /// First column of each feature block.
 namespace feature {
 inline constexpr int kType = 0;
@@ -25,7 +38,19 @@ inline constexpr int kObject = 9;
 inline constexpr int kRoom = 13;
 inline constexpr int kWall = 15;
 inline constexpr int kGrid = 19;
+inline constexpr int kHumanVelocity = 21;  ///< dynamic schema only: vx / u, vy / u
 }  // namespace feature
+
+/// Node features of a schema: 21 (static) or 23 (dynamic).
+int numFeatures(GraphSchema schema);
+/// True for the header values this engine builds (1 and 2).
+bool isKnownGraphSchema(int value);
+/// "static" or "dynamic".
+std::string toString(GraphSchema schema);
+/// "static" / "1" or "dynamic" / "2". @throws ConfigError naming the value otherwise.
+GraphSchema graphSchemaFromString(const std::string& name);
+/// "1 (static, 21 node features)": for messages.
+std::string describeGraphSchema(int value);
 
 /// Edge types. The numeric value is the model's relation index (docs/conventions.md).
 enum class Relation : std::uint8_t {
@@ -97,16 +122,18 @@ struct RelationEdges {
 struct Graph {
   int num_nodes = 0;
   int grid_n = 0;  ///< side of the grid lattice; 0 for the 1D graph
+  GraphSchema schema = GraphSchema::Static;
+  int num_features = kNumFeatures;  ///< columns of `features`: numFeatures(schema)
   int room_node = -1;
   int first_human = 0, num_humans = 0;
   int first_object = 0, num_objects = 0;
   int first_wall = 0, num_walls = 0;
   std::vector<NodeType> types;
-  std::vector<float> features;  ///< num_nodes x kNumFeatures, row-major
+  std::vector<float> features;  ///< num_nodes x num_features, row-major
   std::array<RelationEdges, kNumRelations> relations;
 
   Eigen::Map<const RowMatrixXf> featureMatrix() const {
-    return {features.data(), num_nodes, kNumFeatures};
+    return {features.data(), num_nodes, num_features};
   }
   std::size_t numEdges() const;
 };
@@ -119,13 +146,14 @@ struct GraphGeometry {
   double position_scale_m = 4.0;    ///< positions in features are divided by this [m]
   double count_scale = 10.0;        ///< the room node's human count is divided by this
   double max_wall_segment_m = 4.0;  ///< walls are split into segments no longer than this [m]
+  GraphSchema schema = GraphSchema::Static;  ///< which node features to build
 };
 
 /// Builds graphs for one geometry. The grid part is made once in the constructor and copied into
 /// every graph. Thread-safe: build() is const.
 class GraphBuilder {
  public:
-  /// @throws ConfigError for a non-positive grid size, area or scale.
+  /// @throws ConfigError for a non-positive grid size, area or scale, or an unknown schema.
   explicit GraphBuilder(const GraphGeometry& geometry);
 
   /// Builds the graph of `scene` into `out`, reusing its storage. The scene is assumed valid
@@ -143,7 +171,8 @@ class GraphBuilder {
 
  private:
   GraphGeometry geometry_;
-  std::vector<float> grid_features_;                     // grid_n^2 x kNumFeatures
+  int num_features_ = kNumFeatures;                      // numFeatures(geometry_.schema)
+  std::vector<float> grid_features_;                     // grid_n^2 x num_features_
   std::array<RelationEdges, kNumRelations> grid_edges_;  // only the grid-grid relations
 };
 

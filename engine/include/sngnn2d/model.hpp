@@ -23,6 +23,9 @@
 //   gnn.<l>.bias    [out]
 //   deconv.<d>.weight [Cin, Cout, k, k]   as PyTorch's ConvTranspose2d
 //   deconv.<d>.bias   [Cout]
+// Header key `graph_schema` (GraphSchema in graph.hpp): 1 static (21 node features), 2 dynamic
+// (23: human velocities too); a header without it is schema 1. gnn_widths[0] must be the
+// schema's feature count.
 // The loader checks the magic, version, lengths, CRC, that every tensor the header implies is
 // present exactly once with its shape, and that nothing else is; it names what it expected and
 // what it found.
@@ -48,8 +51,9 @@ inline constexpr std::uint32_t kMaxTensorElements = 16u * 1024u * 1024u;
 inline constexpr int kMaxModelWidth = 4096;
 /// Most R-GCN layers a model may have.
 inline constexpr int kMaxModelLayers = 64;
-/// Version of the graph layout (node features, relation list) a model was trained on.
-inline constexpr int kGraphSchemaVersion = 1;
+/// Graph layout (node features, relation list) of a model whose header has no `graph_schema`:
+/// the static schema (GraphSchema, graph.hpp, lists the others).
+inline constexpr int kGraphSchemaVersion = static_cast<int>(GraphSchema::Static);
 
 /// What a model computes. Written in the file's header as "2d" / "1d".
 enum class ModelKind : std::uint8_t {
@@ -84,10 +88,10 @@ struct ModelHeader {
   std::string version = "0";          ///< model version string (e.g. a date or training run id)
   bool trained = false;               ///< false for init-model output: never pretend it is trained
   std::uint64_t seed = 0;             ///< seed of the initialisation or training run
-  int graph_schema = kGraphSchemaVersion;
-  int num_relations = 0;        ///< must equal the engine's relation count
-  int num_bases = 8;            ///< basis matrices per R-GCN layer
-  std::vector<int> gnn_widths;  ///< input features first, then each layer's output width
+  int graph_schema = kGraphSchemaVersion;  ///< a GraphSchema value: 1 static, 2 dynamic
+  int num_relations = 0;                   ///< must equal the engine's relation count
+  int num_bases = 8;                       ///< basis matrices per R-GCN layer
+  std::vector<int> gnn_widths;             ///< input features first, then each layer's output width
   Activation hidden_activation = Activation::Elu;      ///< between R-GCN layers
   Activation gnn_output_activation = Activation::Elu;  ///< after the last R-GCN layer
   int grid_n = 18;                                     ///< grid lattice side (2d only)
@@ -127,6 +131,7 @@ struct Model {
 /// then 5/2/1 and 3/2/1 transposed convolutions: 18 -> 37 -> 73).
 struct ArchitectureOptions {
   ModelKind kind = ModelKind::Map2D;
+  GraphSchema schema = GraphSchema::Static;  ///< sets the input width: numFeatures(schema)
   std::vector<int> hidden_widths = {24, 24, 24, 24, 24, 24, 24};  ///< 7 hidden layers ...
   int gnn_out_channels = 8;                                       ///< ... then the 8th to C
   int num_bases = 8;
@@ -141,7 +146,8 @@ struct ArchitectureOptions {
 Model initRandomModel(const ArchitectureOptions& arch, std::uint64_t seed);
 
 /// The graph geometry a model was trained with: the 1D entity graph for a "1d" model, the grid
-/// of grid_n x grid_n over area_m for a "2d" model, and the feature scales of the header.
+/// of grid_n x grid_n over area_m for a "2d" model, the feature scales and the graph schema of
+/// the header.
 /// Every GraphBuilder that feeds a model must be made from this.
 GraphGeometry graphGeometryOf(const ModelHeader& header);
 

@@ -42,9 +42,16 @@ SocNav1Dataset socnavDataset(const std::filesystem::path& file, bool mirror = fa
                              std::size_t limit = 0);
 
 /// A bootstrap folder (readBootstrapSet) as a 2d dataset, in shard order; `limit` > 0 keeps the
-/// first `limit` samples.
+/// first `limit` samples. `mirror` puts the left-right mirrored sample right after each one:
+/// mirrorLeftRight() of the scene (positions, headings, velocities, room) and the map with its
+/// columns reversed (appendMirroredMap).
 /// @throws as readBootstrapSet (BootstrapFormatError, BootstrapError, FileError).
-Dataset bootstrapDataset(const std::filesystem::path& dir, std::size_t limit = 0);
+Dataset bootstrapDataset(const std::filesystem::path& dir, std::size_t limit = 0,
+                         bool mirror = false);
+
+/// Appends the left-right mirror of a kMapSize x kMapSize map (engine cell order) to `out`:
+/// value (r, c) of the mirror is map(r, kMapSize - 1 - c), the cell at -y.
+void appendMirroredMap(const float* map, std::vector<float>& out);
 
 /// Which figure evaluate() computed (see the top of this file).
 enum class EvalMetric { ScoreMse, CentrePixelMse, MapMse };

@@ -88,7 +88,11 @@ struct TrainJob {
   int patience = 6;            ///< epochs without a better dev loss before stopping
   double max_minutes = 0.0;    ///< stop after the epoch that passes this time (0: none)
   bool mirror = true;          ///< 1d: add the left-right mirrored scenes to the training set
-  std::size_t limit = 0;       ///< use only the first N training scenes (0: all)
+  bool mirror_maps = false;    ///< 2d: add each training sample's mirror (scene and map)
+  /// Node features of the model trained (its input width): a random initial model gets this
+  /// schema; a static `init` model is widened to a dynamic one (widenToSchema).
+  GraphSchema schema = GraphSchema::Static;
+  std::size_t limit = 0;  ///< use only the first N training scenes (0: all)
 
   /// "train-1d" or "train-2d": the progress prefix and the model version's stem.
   std::string name() const;
@@ -110,11 +114,19 @@ struct TrainData {
 ///         FileError, ...) when a file cannot be read.
 TrainData loadTrainData(const TrainJob& job);
 
-/// The model training starts from: job.init, or random weights of job.arch and job.seed; its
+/// The model training starts from: job.init (widened to job.schema when it is a static model
+/// and job.schema is dynamic), or random weights of job.arch, job.schema and job.seed; its
 /// header named "sngnn1d"/"sngnn2d", version "<name()>-seed-<seed>", metadata trained_on.
-/// @throws ModelFileError when job.init does not load; ConfigError when it is of another kind
-///         or job.arch is unusable.
+/// @throws ModelFileError when job.init does not load; ConfigError when it is of another kind,
+///         of a schema that cannot become job.schema, or job.arch is unusable.
 Model initialModel(const TrainJob& job);
+
+/// `model` reading the node features of `schema`: the same model when it already does; a static
+/// model made dynamic by zero input weights (gnn.0.basis and gnn.0.self rows) for the velocity
+/// features, so that it computes bit for bit the static model's maps whatever the velocities
+/// until training changes those weights.
+/// @throws ConfigError for any other change of schema (dynamic to static drops inputs).
+Model widenToSchema(const Model& model, GraphSchema schema);
 
 /// What runTraining() did.
 struct TrainSummary {

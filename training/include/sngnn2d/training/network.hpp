@@ -199,8 +199,9 @@ class Network {
   /// Writes the model-form gradient (numParameters() values) of an expanded gradient.
   void projectGradient(const T* expanded, T* grad) const;
   /// Throws ConfigError (message prefixed with `where`) unless `sample.graph` fits this model:
-  /// present, grid_n equal to the model's (0 for 1d), features of num_nodes x kNumFeatures, a
-  /// valid room node. (A 2d sample's target_map is checked by loss() and lossAndGradient().)
+  /// present, grid_n equal to the model's (0 for 1d), the model's graph schema, features of
+  /// num_nodes x num_features, a valid room node. (A 2d sample's target_map is checked by loss()
+  /// and lossAndGradient().)
   void checkSample(const Sample& sample, const char* where) const;
 
   /// The composed weights of R-GCN layer l (for tests and tools). @throws std::out_of_range.
