@@ -25,3 +25,15 @@ if(TARGET sngnn2d)
   add_dependencies(test_bootstrap_cli sngnn2d)
   target_compile_definitions(test_bootstrap_cli PRIVATE SNGNN2D_TOOL="$<TARGET_FILE:sngnn2d>")
 endif()
+
+# The shipped dynamic student against the checks of issue 14 (skips without the model).
+sngnn2d_add_test(test_student SOURCES test_student.cpp LIBS sngnn2d::training)
+
+# The student's commands (train-2d --graph-schema dynamic --mirror, graph, infer, eval) through
+# the real binary.
+if(TARGET sngnn2d)
+  sngnn2d_add_test(test_student_cli SOURCES test_student_cli.cpp
+    LIBS sngnn2d::engine nlohmann_json::nlohmann_json)
+  add_dependencies(test_student_cli sngnn2d)
+  target_compile_definitions(test_student_cli PRIVATE SNGNN2D_TOOL="$<TARGET_FILE:sngnn2d>")
+endif()
