@@ -7,12 +7,13 @@ sngnn2d_add_test(test_optimizer SOURCES test_optimizer.cpp LIBS sngnn2d::trainin
 sngnn2d_add_test(test_pipeline SOURCES test_pipeline.cpp LIBS sngnn2d::training)
 sngnn2d_add_test(test_eval SOURCES test_eval.cpp LIBS sngnn2d::training)
 
-# The whole pipeline script at its smoke size (about 30 s): SocNav1 -> SNGNN-1D -> scenes ->
-# bootstrap -> SNGNN-2D -> metrics. Exit code 2 (SocNav1 absent) counts as skipped.
+# The whole pipeline script at its smoke size (about 20 s): SocNav1 -> SNGNN-1D -> scenes ->
+# bootstrap -> SNGNN-2D -> metrics, then (--dynamic) the dynamic set and the velocity-aware
+# student with its metrics. Exit code 2 (SocNav1 absent) counts as skipped.
 if(TARGET sngnn2d)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/train_all_quick)
   add_test(NAME TrainAll.QuickRunCompletes
-           COMMAND bash -c "rm -rf '${work}' && exec bash '${PROJECT_SOURCE_DIR}/scripts/train-all.sh' --quick --work '${work}'")
+           COMMAND bash -c "rm -rf '${work}' && exec bash '${PROJECT_SOURCE_DIR}/scripts/train-all.sh' --quick --dynamic --work '${work}'")
   set_tests_properties(TrainAll.QuickRunCompletes PROPERTIES
     ENVIRONMENT "SNGNN2D_TOOL=$<TARGET_FILE:sngnn2d>;SNGNN2D_SOCNAV1_DIR=${PROJECT_SOURCE_DIR}/../shared/data/socnav1"
     SKIP_RETURN_CODE 2 TIMEOUT 600)
