@@ -4,10 +4,14 @@
 // node's UDP sockets, in fragments when it is large. Oversized scenes (10 000 humans, about 480 KB;
 // a wall polygon of 100 000 points, about 1.2 MB) must each be either received and rejected with a
 // reason, or counted as lost, never neither; the next good scene must be answered; the node's
-// resident memory must stay bounded.
+// resident memory must stay bounded. Then the other bad inputs (NaN, Inf, a dangling interaction,
+// duplicate ids, a 2-point wall, a 10 KB frame id) from the same peer: each rejected by name, the
+// next good scene answered.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -191,6 +195,37 @@ void oversizedRounds(int domain, const std::string& profile, const std::string& 
                                               "and the last oversized scene";
 #endif
   result = last;
+
+  // The other bad inputs from the same UDP-only peer: each rejected with its field named (a
+  // rejection sends a Status at once), and the next good scene answered.
+  struct Bad {
+    const char* named;
+    std::function<void(comp::msg::Scene_&)> spoil;
+  };
+  const std::vector<Bad> bad = {
+      {"humans[0].x = nan", [](auto& b) { b.humans()[0].x(std::nan("")); }},
+      {"humans[1].y = inf", [](auto& b) { b.humans()[1].y(INFINITY); }},
+      {"names no human or object", [](auto& b) { b.interactions()[0].b(999); }},
+      {"duplicates", [](auto& b) { b.humans()[1].id(b.humans()[0].id()); }},
+      {"room has 2 points", [](auto& b) { b.walls().points().resize(2); }},
+      {"header.frame_id has 10240 bytes",
+       [](auto& b) { b.header().frame_id(std::string(10240, 'f')); }},
+  };
+  std::uint32_t seq = 5000;
+  for (const auto& b : bad) {
+    const std::uint64_t before = last->rejected_invalid();
+    auto m = sceneMsg<comp::msg::Scene_>(makeScene(1), "", ++seq);
+    b.spoil(m);
+    ASSERT_TRUE(writer.write(m));
+    auto rejected = status.waitFor(
+        [&](const auto& s) {
+          return s.rejected_invalid() > before && s.last_error().find(b.named) != std::string::npos;
+        },
+        5s);
+    ASSERT_TRUE(rejected.has_value()) << "'" << b.named << "' was not rejected by name";
+    ASSERT_TRUE(answer(++seq)) << "the good scene after '" << b.named << "' was not answered";
+    last = rejected;
+  }
   node.signal(SIGTERM);
   EXPECT_EQ(node.wait(), 0) << node.output();
 }
