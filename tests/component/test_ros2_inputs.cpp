@@ -101,6 +101,29 @@ struct Robot {
   TestWriter<comp::nav::OccupancyGrid_PubSubType> map;
 };
 
+// A node assembling scenes from ROS 2 inputs, a reader of its raw maps and a robot publishing,
+// all on `domain`.
+struct InputRig {
+  InputRig(int domain, const comp::ComponentConfig& config)
+      : node_participant(testParticipant(domain)),
+        node(*node_participant, config, testEngine(), testLogger()),
+        app(testParticipant(domain)),
+        maps(*app, "rt/robot1/costmap_raw", "sngnn2d_ros2_default"),
+        robot(*app) {}
+  // Every endpoint matched (the map writer too when `with_map`).
+  bool matched(bool with_map = false) {
+    return robot.tf.waitForMatch() && robot.tf_static.waitForMatch() &&
+           robot.people.waitForMatch() && (!with_map || robot.map.waitForMatch()) &&
+           maps.waitForMatch();
+  }
+
+  comp::ParticipantPtr node_participant;
+  comp::Component node;
+  comp::ParticipantPtr app;
+  TestReader<comp::msg::CostMap_PubSubType> maps;
+  Robot robot;
+};
+
 people_msg::Person_ person(const std::string& name, const Point2& p, const Point2& v = {0, 0}) {
   people_msg::Person_ out;
   out.name(name);
@@ -139,14 +162,11 @@ MapF expectedFacingRobot(const std::vector<Point2>& people_in_robot) {
 TEST(Ros2Inputs, PersonInMapAndInOdomGiveTheHandBuiltRobotFrameMap) {
   loadTestQos();
   const int domain = kDomainBase;
-  auto node_participant = testParticipant(domain);
-  comp::Component node(*node_participant, inputConfig(), testEngine(), testLogger());
-  auto app = testParticipant(domain);
-  TestReader<comp::msg::CostMap_PubSubType> maps(*app, "rt/robot1/costmap_raw",
-                                                 "sngnn2d_ros2_default");
-  Robot robot(*app);
-  ASSERT_TRUE(robot.tf.waitForMatch() && robot.tf_static.waitForMatch() &&
-              robot.people.waitForMatch() && maps.waitForMatch());
+  InputRig rig(domain, inputConfig());
+  ASSERT_TRUE(rig.matched());
+  auto& node = rig.node;
+  auto& maps = rig.maps;
+  auto& robot = rig.robot;
   const std::int64_t t0 = nowNs();
   robot.publishTf(t0);
 
@@ -192,13 +212,11 @@ TEST(Ros2Inputs, PersonInMapAndInOdomGiveTheHandBuiltRobotFrameMap) {
 TEST(Ros2Inputs, MissingTransformAndStalePeopleAreCountedAndTheNextIsAnswered) {
   loadTestQos();
   const int domain = kDomainBase + 1;
-  auto node_participant = testParticipant(domain);
-  comp::Component node(*node_participant, inputConfig(), testEngine(), testLogger());
-  auto app = testParticipant(domain);
-  TestReader<comp::msg::CostMap_PubSubType> maps(*app, "rt/robot1/costmap_raw",
-                                                 "sngnn2d_ros2_default");
-  Robot robot(*app);
-  ASSERT_TRUE(robot.tf.waitForMatch() && robot.people.waitForMatch() && maps.waitForMatch());
+  InputRig rig(domain, inputConfig());
+  ASSERT_TRUE(rig.matched());
+  auto& node = rig.node;
+  auto& maps = rig.maps;
+  auto& robot = rig.robot;
   const std::int64_t t0 = nowNs();
   robot.publishTf(t0);
 
@@ -281,14 +299,11 @@ TEST(Ros2Inputs, GroupedPeopleFaceEachOtherAndWallsComeFromTheMap) {
   comp::ComponentConfig config = inputConfig();
   config.ros2_inputs.interactions = "detect";
   config.ros2_inputs.map_topic = "/map";
-  auto node_participant = testParticipant(domain);
-  comp::Component node(*node_participant, config, testEngine(), testLogger());
-  auto app = testParticipant(domain);
-  TestReader<comp::msg::CostMap_PubSubType> maps(*app, "rt/robot1/costmap_raw",
-                                                 "sngnn2d_ros2_default");
-  Robot robot(*app);
-  ASSERT_TRUE(robot.tf.waitForMatch() && robot.people.waitForMatch() && robot.map.waitForMatch() &&
-              maps.waitForMatch());
+  InputRig rig(domain, config);
+  ASSERT_TRUE(rig.matched(true));
+  auto& node = rig.node;
+  auto& maps = rig.maps;
+  auto& robot = rig.robot;
   const std::int64_t t0 = nowNs();
   const Pose2D base = mapBase(0.0);
   auto grid = roomMap(base);
@@ -357,13 +372,10 @@ TEST(Ros2Inputs, AssembleRateRepeatsTheNewestPeopleUntilTheyAreTooOld) {
   comp::ComponentConfig config = inputConfig();
   config.ros2_inputs.assemble_rate_hz = 20.0;
   config.ros2_inputs.max_input_age_s = 0.6;
-  auto node_participant = testParticipant(domain);
-  comp::Component node(*node_participant, config, testEngine(), testLogger());
-  auto app = testParticipant(domain);
-  TestReader<comp::msg::CostMap_PubSubType> maps(*app, "rt/robot1/costmap_raw",
-                                                 "sngnn2d_ros2_default");
-  Robot robot(*app);
-  ASSERT_TRUE(robot.tf.waitForMatch() && robot.people.waitForMatch() && maps.waitForMatch());
+  InputRig rig(domain, config);
+  ASSERT_TRUE(rig.matched());
+  auto& node = rig.node;
+  auto& robot = rig.robot;
   const std::int64_t t0 = nowNs();
   robot.publishTf(t0);
   people_msg::People_ m;
@@ -398,13 +410,10 @@ TEST(Ros2Inputs, ObjectsFromTheFileAreInTheRobotFrame) {
   const TemporaryFile cleanup{objects};
   comp::ComponentConfig config = inputConfig();
   config.ros2_inputs.objects_file = objects;
-  auto node_participant = testParticipant(domain);
-  comp::Component node(*node_participant, config, testEngine(), testLogger());
-  auto app = testParticipant(domain);
-  TestReader<comp::msg::CostMap_PubSubType> maps(*app, "rt/robot1/costmap_raw",
-                                                 "sngnn2d_ros2_default");
-  Robot robot(*app);
-  ASSERT_TRUE(robot.tf.waitForMatch() && robot.people.waitForMatch() && maps.waitForMatch());
+  InputRig rig(domain, config);
+  ASSERT_TRUE(rig.matched());
+  auto& maps = rig.maps;
+  auto& robot = rig.robot;
   const std::int64_t t0 = nowNs();
   robot.publishTf(t0);
   const Point2 p_robot(-2.0, 1.0);
