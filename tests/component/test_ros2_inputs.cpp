@@ -14,6 +14,7 @@
 #include "matrix_compare.hpp"
 #include "nav_msgsPubSubTypes.h"
 #include "people_msgsPubSubTypes.h"
+#include "ros2_test_util.hpp"
 #include "sngnn2d/base/geometry.hpp"
 #include "tf2_msgsPubSubTypes.h"
 
@@ -47,31 +48,6 @@ Point2 toChild(const Pose2D& pose, const Point2& p) {
   const double dx = p.x() - pose.x, dy = p.y() - pose.y;
   return {std::cos(pose.yaw) * dx + std::sin(pose.yaw) * dy,
           -std::sin(pose.yaw) * dx + std::cos(pose.yaw) * dy};
-}
-
-builtin_interfaces::msg::dds_::Time_ timeOf(std::int64_t ns) {
-  builtin_interfaces::msg::dds_::Time_ t;
-  t.sec(static_cast<std::int32_t>(ns / 1'000'000'000));
-  t.nanosec(static_cast<std::uint32_t>(ns % 1'000'000'000));
-  return t;
-}
-
-std::int64_t nowNs() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-comp::geo::TransformStamped_ transform(const std::string& parent, const std::string& child,
-                                       const Pose2D& pose, std::int64_t stamp_ns) {
-  comp::geo::TransformStamped_ t;
-  t.header().frame_id(parent);
-  t.header().stamp(timeOf(stamp_ns));
-  t.child_frame_id(child);
-  t.transform().translation().x(pose.x);
-  t.transform().translation().y(pose.y);
-  t.transform().rotation(comp::quaternionFromYaw(pose.yaw));
-  return t;
 }
 
 // Plays a ROS 2 robot on the wire: static map -> odom, odom -> base_link at 20 Hz around `t0`.

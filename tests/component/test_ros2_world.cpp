@@ -15,6 +15,7 @@
 #include "dds_test_util.hpp"
 #include "people_msgsPubSubTypes.h"
 #include "process_util.hpp"
+#include "ros2_test_util.hpp"
 #include "sngnn2d/sim/world.hpp"
 #include "tf2_msgsPubSubTypes.h"
 
@@ -30,25 +31,6 @@ std::shared_ptr<const Engine> shippedEngine() {
   static const auto engine = std::make_shared<const Engine>(
       loadModel(std::filesystem::path(SNGNN2D_SOURCE_DIR) / "models" / "sngnn2d.model"));
   return engine;
-}
-
-builtin_interfaces::msg::dds_::Time_ timeOf(std::int64_t ns) {
-  builtin_interfaces::msg::dds_::Time_ t;
-  t.sec(static_cast<std::int32_t>(ns / 1'000'000'000));
-  t.nanosec(static_cast<std::uint32_t>(ns % 1'000'000'000));
-  return t;
-}
-
-comp::geo::TransformStamped_ transform(const std::string& parent, const std::string& child,
-                                       double x, double y, double yaw, std::int64_t ns) {
-  comp::geo::TransformStamped_ t;
-  t.header().frame_id(parent);
-  t.header().stamp(timeOf(ns));
-  t.child_frame_id(child);
-  t.transform().translation().x(x);
-  t.transform().translation().y(y);
-  t.transform().rotation(comp::quaternionFromYaw(yaw));
-  return t;
 }
 
 // The room's static map (sim::roomOccupancyGrid) as an OccupancyGrid_ message.
@@ -98,18 +80,17 @@ TEST(Ros2World, SimulatedWorldsThroughPeopleTfAndMapAgainstTheTrueScene) {
                     map.waitForMatch() && maps.waitForMatch());
         auto grid = roomGrid(world.room);
         ASSERT_TRUE(map.write(grid));
-        const std::int64_t t0 = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                    std::chrono::system_clock::now().time_since_epoch())
-                                    .count();
+        const std::int64_t t0 = nowNs();
         // map -> odom identity; odom -> base_link the robot's start pose, held for 2 s.
         tf2_msg::TFMessage_ s;
-        s.transforms().push_back(transform("map", "odom", 0.0, 0.0, 0.0, t0));
+        s.transforms().push_back(transform("map", "odom", {0.0, 0.0, 0.0}, t0));
         ASSERT_TRUE(tf_static.write(s));
         tf2_msg::TFMessage_ d;
         for (int k = -10; k <= 10; ++k) {
-          d.transforms().push_back(transform("odom", "base_link", world.robot_start.x(),
-                                             world.robot_start.y(), world.robot_start_yaw,
-                                             t0 + k * 100'000'000LL));
+          d.transforms().push_back(
+              transform("odom", "base_link",
+                        {world.robot_start.x(), world.robot_start.y(), world.robot_start_yaw},
+                        t0 + k * 100'000'000LL));
         }
         ASSERT_TRUE(tf.write(d));
         people_msg::People_ m;
