@@ -336,8 +336,10 @@ void validate(const ComponentConfig& c) {
   validateRos2Inputs(c.ros2_inputs, where, "ros2_inputs");
   for (const auto& [ns, r] : c.ros2_inputs_by_namespace) {
     validateRos2Inputs(r, where, "ros2_inputs.namespaces." + ns);
+    // Named copy: clang before 16 cannot capture a structured binding (the fuzz build uses clang).
+    const std::string& name = ns;
     if (std::find_if(c.ros2_namespaces.begin(), c.ros2_namespaces.end(), [&](const auto& n) {
-          return normaliseNamespace(n) == ns;
+          return normaliseNamespace(n) == name;
         }) == c.ros2_namespaces.end()) {
       fail(where, "ros2_inputs.namespaces." + ns + ": '" + ns + "' is not in ros2_namespaces");
     }
