@@ -16,4 +16,5 @@ sngnn2d_add_library(NAME engine
   src/layers.cpp
   src/engine.cpp
   src/interactions.cpp
+  src/motion.cpp
 )

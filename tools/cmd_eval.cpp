@@ -1,8 +1,10 @@
 // `sngnn2d eval`: a JSON object of metrics for a model on a dataset, computed with the engine
 // (the deployed path; training::evaluate, training/eval.hpp).
 //
-//   sngnn2d eval --model FILE --data FILE.jsonl|DIR
+//   sngnn2d eval --model FILE --data FILE.jsonl|DIR [--rollout]
 //
+// --rollout evaluates the rollout baseline of a static 2d model (EngineOptions::rollout, the
+// default prediction times and discount of docs/dynamics.md) instead of the model alone.
 // - 1d model on SocNav1 JSON lines with scores: MSE of the score against score / 100.
 // - 2d model on SocNav1 JSON lines with scores: MSE of the centre pixel (the robot's own cell,
 //   (36, 36)) against score / 100, as the paper's Table of SocNav1 results.
@@ -30,12 +32,15 @@ namespace {
 struct EvalArgs {
   std::string model;
   std::string data;
+  bool rollout = false;
 };
 
 int runEval(const EvalArgs& a) {
   std::optional<Engine> engine;
   try {
-    engine.emplace(loadModel(a.model));
+    EngineOptions options;
+    if (a.rollout) options.rollout = PredictionOptions{};
+    engine.emplace(loadModel(a.model), std::move(options));
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d eval: " << e.what() << "\n";
     return kExitModelError;
@@ -72,6 +77,7 @@ int runEval(const EvalArgs& a) {
                         {"model_name", engine->header().name},
                         {"model_version", engine->header().version},
                         {"graph_schema", engine->header().graph_schema},
+                        {"rollout", a.rollout},
                         {"trained", engine->header().trained},
                         {"data", a.data},
                         {"metric", training::toString(r.metric)},
@@ -95,6 +101,8 @@ void registerEval(CLI::App& app, int& exit_code) {
   cmd->add_option("--model", a->model, "Model file (1d or 2d)")->required();
   cmd->add_option("--data", a->data, "SocNav1 JSON lines with scores, or a bootstrap folder")
       ->required();
+  cmd->add_flag("--rollout", a->rollout,
+                "Evaluate the rollout baseline of a static 2d model (docs/dynamics.md)");
   cmd->callback([a, &exit_code] { exit_code = runEval(*a); });
 }
 

@@ -1,7 +1,8 @@
 // `sngnn2d infer`: one map per scene of a SocNav1 JSON-lines file.
 //
-//   sngnn2d infer --model FILE --scenes FILE.jsonl --out DIR [--format png|pgm16|npy]
+//   sngnn2d infer --model FILE --scenes FILE.jsonl --out DIR [--format png|pgm16|npy] [--rollout]
 //
+// --rollout: the rollout baseline of a static model (EngineOptions::rollout, docs/dynamics.md).
 // Files are named after the scene's identifier, every character other than letters, digits,
 // '.', '-' and '_' turned into '_' (so spaces become '_'); a scene without identifier is named
 // after its line number; a name already used in this run gets "_line<N>" appended.
@@ -34,6 +35,7 @@ struct InferArgs {
   std::string scenes;
   std::string out;
   std::string format = "png";
+  bool rollout = false;
 };
 
 std::string fileStem(const Scene& scene, std::size_t line, std::set<std::string>& used) {
@@ -58,6 +60,7 @@ int runInfer(const InferArgs& args) {
     options.log = [](LogLevel level, const std::string& message) {
       if (level >= LogLevel::Warning) std::cerr << "sngnn2d infer: warning: " << message << "\n";
     };
+    if (args.rollout) options.rollout = PredictionOptions{};
     engine = std::make_unique<Engine>(loadModel(args.model), options);
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d infer: cannot load --model: " << e.what() << "\n";
@@ -136,6 +139,9 @@ void registerInfer(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out, "Output folder (created if missing)")->required();
   cmd->add_option("--format", args->format, "png (cost heat map with the scene), pgm16, npy")
       ->check(CLI::IsMember({"png", "pgm16", "npy"}));
+  cmd->add_flag("--rollout", args->rollout,
+                "The rollout baseline of a static 2d model: K passes on the people's "
+                "constant-velocity futures (docs/dynamics.md)");
   cmd->callback([args, &exit_code] { exit_code = runInfer(*args); });
 }
 

@@ -7,6 +7,7 @@
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/graph.hpp"
 #include "sngnn2d/layers.hpp"
+#include "sngnn2d/motion.hpp"
 
 namespace sngnn2d {
 namespace {
@@ -23,6 +24,8 @@ struct Workspace {
   std::vector<float> scratch;
   std::vector<float> cols;
   std::vector<float> image0, image1;  // intermediate deconvolution outputs
+  std::vector<Scene> predicted;       // rollout: the predicted scenes
+  std::vector<MapF> maps;             // rollout: their maps
 };
 
 }  // namespace
@@ -148,6 +151,43 @@ struct Engine::Impl {
     builder.build(scene, ws.graph);
     if (timing) timing->graph_us = microsSince(t0);
   }
+
+  // The rollout baseline: one pass per distinct predicted scene, then the combination rule.
+  // Predicted scenes are not validated again: they are finite moves of a validated scene, and the
+  // graph builder takes people anywhere (beyond the map they link to no grid cell).
+  void rollout(const Scene& scene, Workspace& ws, MapF& out, InferTiming* timing) const {
+    const PredictionOptions& motion = *options.rollout;
+    auto t0 = Clock::now();
+    validateScene(scene, options.limits);
+    if (timing) *timing = InferTiming{microsSince(t0), 0.0, 0.0, 0};
+    const std::size_t k_times = motion.times_s.size();
+    ws.predicted.resize(k_times);
+    ws.maps.resize(k_times);
+    for (std::size_t k = 0; k < k_times; ++k) {
+      t0 = Clock::now();
+      ws.predicted[k] = predictScene(scene, motion.times_s[k], motion);
+      std::size_t same = k;
+      for (std::size_t j = 0; j < k && same == k; ++j) {
+        if (sameHumans(ws.predicted[j], ws.predicted[k])) same = j;
+      }
+      if (same < k) {
+        ws.maps[k] = ws.maps[same];
+        if (timing) timing->graph_us += microsSince(t0);
+        continue;
+      }
+      builder.build(ws.predicted[k], ws.graph);
+      if (timing) timing->graph_us += microsSince(t0);
+      t0 = Clock::now();
+      forward2d(ws.graph, ws, ws.maps[k]);
+      if (timing) {
+        timing->forward_us += microsSince(t0);
+        ++timing->passes;
+      }
+    }
+    t0 = Clock::now();
+    combinePredictedMaps(ws.maps, motion, out);
+    if (timing) timing->graph_us += microsSince(t0);
+  }
 };
 
 Engine::Engine(Model model, EngineOptions options) {
@@ -155,6 +195,22 @@ Engine::Engine(Model model, EngineOptions options) {
     model.check();
   } catch (const ConfigError& e) {
     throw ConfigError(std::string("Engine: ") + e.what());
+  }
+  if (options.rollout) {
+    try {
+      options.rollout->validate();
+    } catch (const ConfigError& e) {
+      throw ConfigError(std::string("Engine: rollout: ") + e.what());
+    }
+    if (model.header.kind != ModelKind::Map2D ||
+        model.header.graph_schema != static_cast<int>(GraphSchema::Static)) {
+      throw ConfigError("Engine: rollout needs a 2d model of graph schema " +
+                        describeGraphSchema(static_cast<int>(GraphSchema::Static)) + "; model '" +
+                        model.header.name + "' is a " +
+                        (model.header.kind == ModelKind::Map2D ? "2d" : "1d") +
+                        " model of schema " + describeGraphSchema(model.header.graph_schema) +
+                        " (a velocity-aware model needs no rollout)");
+    }
   }
   impl_ = std::make_unique<Impl>(std::move(model), std::move(options));
   if (!impl_->model.header.trained && impl_->options.log) {
@@ -175,12 +231,17 @@ void Engine::infer(const Scene& scene, MapF& out, InferTiming* timing) const {
                       "' is a 1d model; use score()");
   }
   const Impl::Lease ws(*impl_);
-
+  if (im.options.rollout) {
+    im.rollout(scene, *ws, out, timing);
+    return;
+  }
   im.run(scene, *ws, timing);
   const auto t0 = Clock::now();
   im.forward2d(ws->graph, *ws, out);
-  if (timing)
-    timing->forward_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  if (timing) {
+    timing->forward_us = microsSince(t0);
+    timing->passes = 1;
+  }
 }
 
 MapF Engine::infer(const Scene& scene) const {

@@ -108,7 +108,7 @@ TEST(TeacherMotion, AGroupMovesWithItsMeanVelocityAndObjectsHoldPeople) {
               human(7, 0.0, -2.0, 0.0, 0.8, 0.1)};   // alone, at an object
   s.objects = {{9, -3.0, -2.0, 0.0}, {10, 0.0, -3.0, 0.0}};
   s.interactions = {{1, 2}, {2, 1}, {3, 2}, {5, 6}, {6, 5}, {6, 9}, {7, 10}};
-  const std::vector<Point2> v = teacherVelocities(s);
+  const std::vector<Point2> v = predictedVelocities(s);
   ASSERT_EQ(v.size(), 7u);
   const Point2 mean = (Point2(1.0, 0.0) + Point2(0.0, 1.0) + Point2(0.5, -0.4)) / 3.0;
   for (int i = 0; i < 3; ++i)
@@ -233,7 +233,7 @@ TEST(TeacherCombination, IsOneMinusTheLargestDiscountedDisruption) {
     for (int c = 0; c < kMapCells; ++c) m.data()[c] = u(rng);
   }
   MapF out;
-  combineTeacherMaps(maps, o, out);
+  combinePredictedMaps(maps, o, out);
   ASSERT_EQ(out.rows(), kMapSize);
   for (int c = 0; c < kMapCells; c += 7) {
     double disruption = 0.0;
@@ -245,9 +245,9 @@ TEST(TeacherCombination, IsOneMinusTheLargestDiscountedDisruption) {
   }
   // The same map at every time is returned bit for bit.
   std::vector<MapF> same(3, maps[1]);
-  combineTeacherMaps(same, o, out);
+  combinePredictedMaps(same, o, out);
   EXPECT_TRUE(out == maps[1]);
-  EXPECT_THROW(combineTeacherMaps(std::span<const MapF>(maps.data(), 2), o, out), ConfigError);
+  EXPECT_THROW(combinePredictedMaps(std::span<const MapF>(maps.data(), 2), o, out), ConfigError);
 }
 
 // ---- Labels from the shipped SNGNN-1D -----------------------------------------------------------

@@ -5,16 +5,22 @@
 //   engine.infer(scene, map);                 // validates the scene, throws on bad input
 //   float cost_ahead = 1.0f - map(10, 36);    // 2.9 m ahead of the robot
 //
+// With EngineOptions::rollout set, infer() is the rollout baseline of docs/dynamics.md: the static
+// model runs on each constant-velocity prediction of the scene (motion.hpp) and the maps are
+// combined, K passes for K distinct predicted scenes.
+//
 // infer() is thread-safe. Each concurrent call borrows a workspace from a pool; once every
 // workspace has grown to the largest scene seen, a call performs no heap allocation.
 #pragma once
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "sngnn2d/graph.hpp"
 #include "sngnn2d/model.hpp"
+#include "sngnn2d/motion.hpp"
 #include "sngnn2d/scene.hpp"
 #include "sngnn2d/types.hpp"
 #include "sngnn2d/validate.hpp"
@@ -26,6 +32,9 @@ struct InferTiming {
   double validate_us = 0.0;
   double graph_us = 0.0;    ///< building the graph
   double forward_us = 0.0;  ///< R-GCN layers plus transposed convolutions
+  /// Forward passes run: 1, or with a rollout the number of distinct predicted scenes (graph_us
+  /// and forward_us are then their sums, the prediction and the combination in graph_us).
+  int passes = 0;
 };
 
 /// Log levels of the engine's callback.
@@ -36,12 +45,19 @@ using LogCallback = std::function<void(LogLevel, const std::string&)>;
 struct EngineOptions {
   SceneLimits limits;  ///< applied by infer() before anything else
   LogCallback log;     ///< may be empty
+  /// The rollout baseline (docs/dynamics.md): when set, infer() runs the model on the predicted
+  /// scenes S_t, t in rollout->times_s, and returns combinePredictedMaps of their maps. Predicted
+  /// scenes equal to an earlier one (standing people) are not run again, so a scene where nobody
+  /// moves costs one pass and gives the plain map bit for bit. Needs a 2d model of the static
+  /// graph schema (a velocity-aware model already accounts for motion).
+  std::optional<PredictionOptions> rollout;
 };
 
 class Engine {
  public:
   /// Takes ownership of a loaded model. Logs a warning when the model says it is untrained.
-  /// @throws ConfigError when the model's architecture cannot be run by this engine.
+  /// @throws ConfigError when the model's architecture cannot be run by this engine, or when
+  ///         options.rollout is set and unusable or the model is not a static-schema 2d model.
   explicit Engine(Model model, EngineOptions options = {});
   ~Engine();
   Engine(const Engine&) = delete;

@@ -19,7 +19,7 @@ struct Human {
   double x = 0.0;    ///< [m] forward of the robot
   double y = 0.0;    ///< [m] left of the robot
   double yaw = 0.0;  ///< [rad] heading, counter-clockwise from +x
-  double vx = 0.0;   ///< [m/s] velocity, robot frame (not used by the current model)
+  double vx = 0.0;   ///< [m/s] velocity, robot frame (velocity-aware models, the rollout)
   double vy = 0.0;   ///< [m/s]
 };
 

@@ -1,27 +1,12 @@
 // The dynamic teacher: acceptability maps for scenes with moving people, made from the static
 // SNGNN-1D without any new human ratings (issue 14, docs/dynamics.md).
 //
-// From a scene S0 whose humans stand at p_i and walk with v_i (robot frame, m/s), the teacher
-// predicts the scenes S_t, t in TeacherOptions::times_s, under constant velocity:
-//   - Motion rules (teacherVelocities): humans linked by human-human interactions form a group
-//     (connected components of the interaction graph) and move together with the group's mean
-//     velocity; a group in which any member interacts with an object stands (velocity 0): people
-//     busy with an object stay put. A human without links keeps its own velocity.
-//   - Walls (predictScene): a group moves along p_i + v t until one of its members would come
-//     within wall_margin_m of a room wall along its straight path; from then on the whole group
-//     stays there (it stops together). Walls stop people from either side; a scene without a
-//     room has no walls. People do not avoid each other, objects or the robot.
-//   - Heading at t > 0: the direction of the (group) velocity when its speed is above
-//     heading_min_speed_mps, else unchanged. At t = 0 every human is exactly as in S0.
-// Objects and the room do not move.
-//
-// Each S_t is sampled with MapSampler (the static bootstrap: cell x = SNGNN-1D's acceptability
-// of S_t seen from a robot standing at x), A_t(x), and the label combines them through the
-// disruption 1 - A:
-//   A(x) = 1 - max_t w(t) (1 - A_t(x)),   w(t) = exp(-t / tau_s)
-// computed as A(x) = min_t (1 - w(t) (1 - A_t(x))) in double, with the t = 0 term (w = 1) taken
-// as A_0(x) itself. When no human moves every S_t equals S0, and the label is bit for bit
-// MapSampler::sample(S0): today's static label.
+// The teacher predicts the scenes S_t of a scene under constant velocity and folds their maps
+// into one with the rule of motion.hpp (which the engine's rollout baseline shares):
+//   label(x) = 1 - max_t w(t) (1 - A_t(x)),   w(t) = exp(-t / tau_s)
+// where A_t(x) is MapSampler's map of S_t (the static bootstrap: cell x = SNGNN-1D's
+// acceptability of S_t seen from a robot standing at x). When no human moves every S_t equals
+// S0, and the label is bit for bit MapSampler::sample(S0): today's static label.
 //
 // What the label encodes: constant-velocity motion plus SNGNN-1D's static comfort of each
 // predicted moment, discounted with time. It is not a human judgement of motion (SocNav1 rated
@@ -30,10 +15,10 @@
 
 #include <cstddef>
 #include <memory>
-#include <span>
 #include <vector>
 
 #include "sngnn2d/model.hpp"
+#include "sngnn2d/motion.hpp"
 #include "sngnn2d/scene.hpp"
 #include "sngnn2d/types.hpp"
 #include "sngnn2d/validate.hpp"
@@ -42,50 +27,9 @@ namespace sngnn2d::training {
 
 class MapSampler;  // bootstrap.hpp (which includes this header for BootstrapJob::teacher)
 
-/// The teacher's settings. Checked once by validate(); a bootstrap folder records them.
-struct TeacherOptions {
-  /// Prediction times [s], strictly increasing, the first 0. Default {0, 0.5, 1, 1.5, 2}: 2 s is
-  /// about how far ahead a person walking at 1.4 m/s (2.8 m) still lies within the 4 m half-width
-  /// of the map and a robot at 0.5 m/s must plan; 0.5 s steps are finer than a person's body
-  /// (0.7 m at 1.4 m/s) so no position between two samples is skipped by much. The first time
-  /// must be 0, so a scene's present counts fully and a standing scene keeps today's label.
-  std::vector<double> times_s{0.0, 0.5, 1.0, 1.5, 2.0};
-  /// Time constant of the discount w(t) = exp(-t / tau_s) [s]. Default 1.5 s: the place a
-  /// person will reach in 2 s still weighs w = 0.26, in 1 s 0.51, so the near future matters
-  /// and the far future fades (issue 14: "tau about 1.5 s"). Must be > 0.
-  double tau_s = 1.5;
-  /// Above this speed [m/s] a moving human's heading at t > 0 is its velocity's direction, below
-  /// it the heading is kept. Default 0.1 m/s: slower than anyone walks (0.3 m/s is a slow
-  /// shuffle), so it only filters noise in measured velocities. Must be >= 0.
-  double heading_min_speed_mps = 0.1;
-  /// How far from a wall a walking human stops [m]. Default 0.2 m: the generator's human is 0.3 m
-  /// deep along its heading, so its centre stops when its front is about 5 cm from the wall.
-  /// Must be >= 0.
-  double wall_margin_m = 0.2;
-
-  /// @throws ConfigError naming the field: times_s empty, longer than 64, not finite, not
-  ///         strictly increasing or not starting at 0; tau_s not > 0; the others negative or not
-  ///         finite.
-  void validate() const;
-};
-
-/// Each human's velocity under the teacher's motion rules (see the top of this file), in the
-/// order of scene.humans [m/s, robot frame]: the group mean for interaction groups, 0 for a group
-/// with an object interaction. Interactions naming unknown ids are ignored.
-std::vector<Point2> teacherVelocities(const Scene& scene);
-
-/// The predicted scene S_t: humans moved with teacherVelocities under the wall rule, headings as
-/// above, vx and vy set to the velocity used (0 for a group that has stopped at a wall by t).
-/// The wall rule looks up to max(t, the last of options.times_s), so a group's stopping time is
-/// the same for every t of the options.
-/// Identifier, objects, room, interactions and score are copied.
-/// @throws ConfigError when `options` are unusable or t is negative or not finite.
-Scene predictScene(const Scene& scene, double t, const TeacherOptions& options = {});
-
-/// The combination rule on maps already sampled: out = min_k (1 - w(t_k) (1 - maps[k])), with the
-/// term of t = 0 equal to maps[k] itself (see the top of this file). Each map kMapSize squared.
-/// @throws ConfigError when the sizes disagree or `options` are unusable.
-void combineTeacherMaps(std::span<const MapF> maps, const TeacherOptions& options, MapF& out);
+/// The teacher's settings: those of the prediction (motion.hpp, with the reasons for each
+/// default). A bootstrap folder records them.
+using TeacherOptions = sngnn2d::PredictionOptions;
 
 /// Labels scenes with the teacher. Not thread-safe: one per thread (it owns a MapSampler).
 class DynamicTeacher {
