@@ -1,7 +1,8 @@
 // `sngnn2d navsim` and `sngnn2d navsim-report`: the navigation evaluation (docs/navigation.md).
 // Flag handling around sim::runSummary and sim::runReport (sim/report.hpp).
 //
-//   sngnn2d navsim --method sngnn2d|gmm|plain --scenario A|B|C --episodes N --seed S --out DIR
+//   sngnn2d navsim --method sngnn2d|gmm|gmm-vel|plain --scenario A|B|C|headon|crossing|overtake
+//                  --episodes N --seed S --out DIR
 //                  [--model FILE] [--via-dds [--dds-domain D]] [--jobs J] [--plots K]
 //                  [--social-weight W] [--rate HZ] [--timeout S]
 //     writes DIR/episodes.json (one object per episode; episode k uses seed S + k), DIR/summary.md
@@ -11,7 +12,8 @@
 //
 //   sngnn2d navsim-report --out DIR [--episodes N] [--seed S] [--model FILE] [--jobs J]
 //                         [--plots K] [--methods LIST] [--scenarios LIST]
-//     the full protocol: every method on S_A, S_B and S_C with the same seeds; writes
+//     the full protocol: every method on S_A, S_B, S_C and the walker scenarios (headon,
+//     crossing, overtake) with the same seeds; writes
 //     DIR/episodes.json, DIR/report.md (tables, paired comparisons, plots) and DIR/plots/*.png.
 //     sngnn2d runs only with --model or when models/sngnn2d.model exists; otherwise it is skipped
 //     and the report says so.
@@ -71,8 +73,8 @@ struct NavsimArgs : CommonArgs {
 };
 
 struct ReportArgs : CommonArgs {
-  std::vector<std::string> methods = {"plain", "gmm", "sngnn2d"};
-  std::vector<std::string> scenarios = {"A", "B", "C"};
+  std::vector<std::string> methods = sim::methodNames();
+  std::vector<std::string> scenarios = sim::scenarioNames();
 };
 
 sim::NavOptions navOptions(const CommonArgs& a) {
@@ -225,7 +227,8 @@ int runReport(const ReportArgs& args, const std::vector<std::string>& argv_parts
   const std::vector<std::string>& known = sim::methodNames();
   for (const std::string& name : args.methods) {
     if (std::find(known.begin(), known.end(), name) == known.end()) {
-      std::cerr << who << ": --methods: unknown method '" << name << "' (plain, gmm, sngnn2d)\n";
+      std::cerr << who << ": --methods: unknown method '" << name
+                << "' (plain, gmm, gmm-vel, sngnn2d)\n";
       return kExitUsage;
     }
   }
@@ -329,12 +332,16 @@ void registerNavsim(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "navsim", "Run navigation episodes of one method on one scenario type in the 2D simulator");
   cmd->add_option("--method", args->method,
-                  "sngnn2d, gmm (Gaussian proxemics) or plain (walls only)")
+                  "sngnn2d, gmm (Gaussian proxemics), gmm-vel (the Gaussian stretched along a "
+                  "walker's velocity, as the ROS social layers do) or plain (walls only)")
       ->required()
       ->check(CLI::IsMember(sim::methodNames()));
-  cmd->add_option("--scenario", args->scenario, "A (2 standing, 1 walking), B (4, 2) or C (5, 3)")
+  cmd->add_option("--scenario", args->scenario,
+                  "A (2 standing, 1 walking), B (4, 2), C (5, 3), or a walker scenario: headon (a "
+                  "2 m corridor, a walker coming towards the robot), crossing (a walker crossing "
+                  "its way at 90 degrees), overtake (a slower walker ahead)")
       ->required()
-      ->check(CLI::IsMember({"A", "B", "C"}));
+      ->check(CLI::IsMember(sim::scenarioNames()));
   cmd->add_option("--episodes", args->episodes, "Number of episodes")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -357,7 +364,8 @@ void registerNavsimReport(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<ReportArgs>();
   CLI::App* cmd = app.add_subcommand(
       "navsim-report",
-      "Run the full protocol (every method on S_A, S_B, S_C, same seeds) and write the report");
+      "Run the full protocol (every method on S_A, S_B, S_C and the walker scenarios, same seeds) "
+      "and write the report");
   cmd->add_option("--episodes", args->episodes, "Episodes per scenario type and method")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();

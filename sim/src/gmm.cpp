@@ -37,12 +37,25 @@ double inv2s2(double s) {
   return 1.0 / (2.0 * s * s);
 }
 
-std::vector<Gauss> gaussians(const Scene& scene, const GmmParams& p) {
+/// The Gaussians of gmm (`vel` null) or gmm-vel (gmm.hpp).
+std::vector<Gauss> gaussians(const Scene& scene, const GmmParams& p, const GmmVelParams* vel) {
   std::vector<Gauss> gs;
   gs.reserve(scene.humans.size() + scene.interactions.size());
   for (const Human& h : scene.humans) {
-    gs.push_back({h.x, h.y, std::cos(h.yaw), std::sin(h.yaw), inv2s2(p.sigma_front_m),
-                  inv2s2(p.sigma_rear_m), inv2s2(p.sigma_side_m)});
+    Gauss g{h.x,
+            h.y,
+            std::cos(h.yaw),
+            std::sin(h.yaw),
+            inv2s2(p.sigma_front_m),
+            inv2s2(p.sigma_rear_m),
+            inv2s2(p.sigma_side_m)};
+    const double speed = std::hypot(h.vx, h.vy);
+    if (vel != nullptr && speed >= vel->still_speed_mps && speed > 0.0) {
+      g.ux = h.vx / speed;  // turned to the velocity
+      g.uy = h.vy / speed;
+      g.k_front /= 1.0 + vel->speed_factor * speed;  // 1 / (2 s^2) with the variance stretched
+    }
+    gs.push_back(g);
   }
   auto position = [&](EntityId id, double& x, double& y) {
     for (const Human& h : scene.humans) {
@@ -75,29 +88,58 @@ std::vector<Gauss> gaussians(const Scene& scene, const GmmParams& p) {
   return gs;
 }
 
-}  // namespace
-
-double gmmCostAt(const Scene& scene, const GmmParams& params, double x, double y) {
-  params.validate();
+double costAt(const std::vector<Gauss>& gs, double amplitude, double x, double y) {
   double best = 0.0;
-  for (const Gauss& g : gaussians(scene, params)) best = std::max(best, g.at(x, y));
-  return best;
+  for (const Gauss& g : gs) best = std::max(best, g.at(x, y));
+  return amplitude * best;
 }
 
-void gmmCostMap(const Scene& scene, const GmmParams& params, MapF& out) {
-  params.validate();
+void fillMap(const std::vector<Gauss>& gs, double amplitude, MapF& out) {
   if (out.rows() != kMapSize || out.cols() != kMapSize) out.resize(kMapSize, kMapSize);
-  out.setZero();
-  const std::vector<Gauss> gs = gaussians(scene, params);
   for (int r = 0; r < kMapSize; ++r) {
     const double x = kMapHalfWidthM - r * kCellSpacingM;
     for (int c = 0; c < kMapSize; ++c) {
       const double y = kMapHalfWidthM - c * kCellSpacingM;
-      double best = 0.0;
-      for (const Gauss& g : gs) best = std::max(best, g.at(x, y));
-      out(r, c) = static_cast<float>(best);
+      out(r, c) = static_cast<float>(costAt(gs, amplitude, x, y));
     }
   }
+}
+
+}  // namespace
+
+void GmmVelParams::validate() const {
+  constexpr const char* kWhere = "GmmVelParams::validate";
+  gmm.validate();
+  check::nonNegative(speed_factor, kWhere, "speed_factor");
+  check::nonNegative(still_speed_mps, kWhere, "still_speed_mps");
+  check::that(std::isfinite(amplitude) && amplitude > 0.0 && amplitude <= 1.0, kWhere, "amplitude",
+              amplitude, "must be in (0, 1] (a social cost is a weight, never lethal)");
+}
+
+double gmmCostAt(const Scene& scene, const GmmParams& params, double x, double y) {
+  params.validate();
+  return costAt(gaussians(scene, params, nullptr), 1.0, x, y);
+}
+
+void gmmCostMap(const Scene& scene, const GmmParams& params, MapF& out) {
+  params.validate();
+  fillMap(gaussians(scene, params, nullptr), 1.0, out);
+}
+
+double gmmVelCostAt(const Scene& scene, const GmmVelParams& params, double x, double y) {
+  params.validate();
+  return costAt(gaussians(scene, params.gmm, &params), params.amplitude, x, y);
+}
+
+void gmmVelCostMap(const Scene& scene, const GmmVelParams& params, MapF& out) {
+  params.validate();
+  fillMap(gaussians(scene, params.gmm, &params), params.amplitude, out);
+}
+
+MapF gmmVelCostMap(const Scene& scene, const GmmVelParams& params) {
+  MapF out(kMapSize, kMapSize);
+  gmmVelCostMap(scene, params, out);
+  return out;
 }
 
 MapF gmmCostMap(const Scene& scene, const GmmParams& params) {

@@ -35,6 +35,19 @@ class GmmMethod final : public SocialCostSource {
   GmmParams params_;
 };
 
+class GmmVelMethod final : public SocialCostSource {
+ public:
+  explicit GmmVelMethod(const GmmVelParams& params) : params_(params) { params_.validate(); }
+  std::string name() const override { return "gmm-vel"; }
+  bool socialCost(const Scene& scene, MapF& cost) const override {
+    gmmVelCostMap(scene, params_, cost);
+    return true;
+  }
+
+ private:
+  GmmVelParams params_;
+};
+
 class Sngnn2dMethod final : public SocialCostSource {
  public:
   explicit Sngnn2dMethod(std::shared_ptr<const Engine> engine) : engine_(std::move(engine)) {
@@ -67,12 +80,15 @@ std::unique_ptr<SocialCostSource> makePlainMethod() {
 std::unique_ptr<SocialCostSource> makeGmmMethod(const GmmParams& params) {
   return std::make_unique<GmmMethod>(params);
 }
+std::unique_ptr<SocialCostSource> makeGmmVelMethod(const GmmVelParams& params) {
+  return std::make_unique<GmmVelMethod>(params);
+}
 std::unique_ptr<SocialCostSource> makeSngnn2dMethod(std::shared_ptr<const Engine> engine) {
   return std::make_unique<Sngnn2dMethod>(std::move(engine));
 }
 
 const std::vector<std::string>& methodNames() {
-  static const std::vector<std::string> names = {"plain", "gmm", "sngnn2d"};
+  static const std::vector<std::string> names = {"plain", "gmm", "gmm-vel", "sngnn2d"};
   return names;
 }
 
@@ -80,12 +96,13 @@ std::unique_ptr<SocialCostSource> makeMethod(std::string_view name,
                                              std::shared_ptr<const Engine> engine) {
   if (name == "plain") return makePlainMethod();
   if (name == "gmm") return makeGmmMethod();
+  if (name == "gmm-vel") return makeGmmVelMethod();
   if (name == "sngnn2d") {
     if (!engine) throw ConfigError("makeMethod: method 'sngnn2d' needs an engine (a 2d model)");
     return makeSngnn2dMethod(std::move(engine));
   }
   throw ConfigError("makeMethod: method = '" + std::string(name) +
-                    "' must be plain, gmm or sngnn2d");
+                    "' must be plain, gmm, gmm-vel or sngnn2d");
 }
 
 std::shared_ptr<const Engine> loadNavigationEngine(const std::filesystem::path& model,
@@ -143,8 +160,15 @@ EpisodeResult runEpisode(const World& world, const SocialCostSource& method,
     s.t = sim.time();
     s.robot = sim.robot().position;
     s.yaw = sim.robot().yaw;
+    s.robot_velocity = sim.robot().v * headingVector(sim.robot().yaw);
     s.humans.reserve(sim.humans().size());
-    for (const SimHuman& h : sim.humans()) s.humans.push_back(h.position);
+    s.human_velocities.reserve(sim.humans().size());
+    s.human_walking.reserve(sim.humans().size());
+    for (const SimHuman& h : sim.humans()) {
+      s.humans.push_back(h.position);
+      s.human_velocities.push_back(h.velocity);
+      s.human_walking.push_back(h.walking);
+    }
     s.interactions = sim.interactionSegments();
     samples.push_back(std::move(s));
     if (options.keep_trajectory) {

@@ -1,6 +1,7 @@
 #include "sngnn2d/sim/report.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string_view>
 
 #include "sngnn2d/base/check.hpp"
 #include "sngnn2d/base/file_io.hpp"
@@ -41,6 +43,10 @@ BatchSummary summarize(const std::vector<EpisodeResult>& results) {
   }
   b.episodes = static_cast<int>(results.size());
   std::vector<double> tau, dt, chc, dmin, si_i, si_p, si_r;
+  std::vector<double> si_i_w, si_p_w, si_p_s, ttc_min, ttc1, ttc2;
+  auto addFinite = [](std::vector<double>& to, double v) {
+    if (std::isfinite(v)) to.push_back(v);
+  };
   double social = 0.0, plan = 0.0;
   for (const EpisodeResult& r : results) {
     b.reached += r.reached ? 1 : 0;
@@ -60,6 +66,12 @@ BatchSummary summarize(const std::vector<EpisodeResult>& results) {
     si_i.push_back(r.metrics.si_i);
     si_p.push_back(r.metrics.si_p);
     si_r.push_back(r.metrics.si_r);
+    addFinite(si_i_w, r.metrics.si_i_walking);
+    addFinite(si_p_w, r.metrics.si_p_walking);
+    addFinite(si_p_s, r.metrics.si_p_standing);
+    addFinite(ttc_min, r.metrics.ttc_min);
+    ttc1.push_back(r.metrics.ttc_lt1);
+    ttc2.push_back(r.metrics.ttc_lt2);
   }
   b.tau = statOf(tau);
   b.d_t = statOf(dt);
@@ -68,6 +80,12 @@ BatchSummary summarize(const std::vector<EpisodeResult>& results) {
   b.si_i = statOf(si_i);
   b.si_p = statOf(si_p);
   b.si_r = statOf(si_r);
+  b.si_i_walking = statOf(si_i_w);
+  b.si_p_walking = statOf(si_p_w);
+  b.si_p_standing = statOf(si_p_s);
+  b.ttc_min = statOf(ttc_min);
+  b.ttc_lt1 = statOf(ttc1);
+  b.ttc_lt2 = statOf(ttc2);
   if (!results.empty()) {
     b.social_ms = social / results.size();
     b.plan_ms = plan / results.size();
@@ -96,8 +114,9 @@ std::string markdownTable(const std::vector<BatchSummary>& rows) {
   out << "| method | scenario | episodes | reached | success | collisions (standing / walking / "
          "obstacle) | "
          "timeouts | tau (s) | d_t (m) | CHC (rad) | d_min (m) | si_i (%) | si_p (%) | si_r (%) | "
-         "ms per cycle (map / plan) |\n";
-  out << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "si_i walking (%) | si_p walking (%) | si_p standing (%) | TTC min (s) | TTC < 1 s (%) | "
+         "TTC < 2 s (%) | ms per cycle (map / plan) |\n";
+  out << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const BatchSummary& b : rows) {
     out << "| " << b.method << " | S_" << b.scenario << " | " << b.episodes << " | " << b.reached
         << " | " << b.success << " | " << b.collisions << " ("
@@ -105,7 +124,10 @@ std::string markdownTable(const std::vector<BatchSummary>& rows) {
         << " / " << b.obstacle_collisions << ") | " << b.timeouts << " | " << cell(b.tau, 2)
         << " | " << cell(b.d_t, 2) << " | " << cell(b.chc, 2) << " | " << cell(b.d_min, 2) << " | "
         << cell(b.si_i, 1) << " | " << cell(b.si_p, 1) << " | " << cell(b.si_r, 1) << " | "
-        << fmt(b.social_ms, 2) << " / " << fmt(b.plan_ms, 2) << " |\n";
+        << cell(b.si_i_walking, 1) << " | " << cell(b.si_p_walking, 1) << " | "
+        << cell(b.si_p_standing, 1) << " | " << cell(b.ttc_min, 2) << " | " << cell(b.ttc_lt1, 1)
+        << " | " << cell(b.ttc_lt2, 1) << " | " << fmt(b.social_ms, 2) << " / " << fmt(b.plan_ms, 2)
+        << " |\n";
   }
   return out.str();
 }
@@ -121,18 +143,23 @@ std::string pairedComparison(const std::vector<EpisodeResult>& a,
   };
   std::map<std::string, std::map<std::string, Acc>> acc;  // scenario -> metric -> differences
   std::map<std::string, int> pairs;
-  const char* names[] = {"tau", "d_t", "chc", "si_i", "si_p", "si_r"};
+  constexpr int kMetrics = 9;
+  const char* names[kMetrics] = {"tau",  "d_t",          "chc",           "si_i",   "si_p",
+                                 "si_r", "si_p_walking", "si_p_standing", "ttc_lt1"};
+  const auto values = [](const EpisodeMetrics& m) {
+    return std::array<double, kMetrics>{m.tau,  m.d_t,          m.chc,           m.si_i,   m.si_p,
+                                        m.si_r, m.si_p_walking, m.si_p_standing, m.ttc_lt1};
+  };
   for (const EpisodeResult& ra : a) {
     const auto it = by_key.find({ra.scenario, ra.seed});
     if (it == by_key.end() || !ra.reached || !it->second->reached) continue;
     const EpisodeResult& rb = *it->second;
     ++pairs[ra.scenario];
-    const double va[] = {ra.metrics.tau,  ra.metrics.d_t,  ra.metrics.chc,
-                         ra.metrics.si_i, ra.metrics.si_p, ra.metrics.si_r};
-    const double vb[] = {rb.metrics.tau,  rb.metrics.d_t,  rb.metrics.chc,
-                         rb.metrics.si_i, rb.metrics.si_p, rb.metrics.si_r};
-    for (int m = 0; m < 6; ++m) {
+    const std::array<double, kMetrics> va = values(ra.metrics);
+    const std::array<double, kMetrics> vb = values(rb.metrics);
+    for (int m = 0; m < kMetrics; ++m) {
       Acc& x = acc[ra.scenario][names[m]];
+      if (!std::isfinite(va[m] - vb[m])) continue;  // an empty group (NaN)
       x.diff.push_back(va[m] - vb[m]);
       if (va[m] < vb[m] - 1e-9) ++x.lower;
       if (va[m] > vb[m] + 1e-9) ++x.higher;
@@ -144,14 +171,20 @@ std::string pairedComparison(const std::vector<EpisodeResult>& a,
   out << "Paired: " << an << " minus " << bn
       << " on the episodes both reached; mean difference (std), then how often " << an
       << " is lower / higher.\n\n";
-  out << "| scenario | pairs | tau (s) | d_t (m) | CHC (rad) | si_i (%) | si_p (%) | si_r (%) |\n";
-  out << "|---|---|---|---|---|---|---|---|\n";
+  out << "| scenario | pairs | tau (s) | d_t (m) | CHC (rad) | si_i (%) | si_p (%) | si_r (%) | "
+         "si_p walking (%) | si_p standing (%) | TTC < 1 s (%) |\n";
+  out << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [scenario, metrics] : acc) {
     out << "| S_" << scenario << " | " << pairs[scenario];
     for (const char* m : names) {
       const Acc& x = metrics.at(m);
       const Stat s = statOf(x.diff);
-      const int dec = (m[0] == 's') ? 1 : 2;
+      const bool percent = m[0] == 's' || std::string_view(m) == "ttc_lt1";
+      const int dec = percent ? 1 : 2;
+      if (s.n == 0) {
+        out << " | -";
+        continue;
+      }
       out << " | " << (s.mean >= 0 ? "+" : "") << fmt(s.mean, dec) << " (" << fmt(s.std, dec)
           << "); " << x.lower << " / " << x.higher;
     }
@@ -195,6 +228,17 @@ void writeEpisodesJson(const std::vector<EpisodeResult>& results,
     e["straight_line_m"] = r.straight_line_m;
     e["social_ms"] = r.social_ms_mean;
     e["plan_ms"] = r.plan_ms_mean;
+    // The walker metrics (metrics.hpp); non-finite values (an empty group, never on a collision
+    // course) are null.
+    const auto number = [](double v) {
+      return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+    };
+    e["si_i_walking"] = number(r.metrics.si_i_walking);
+    e["si_p_walking"] = number(r.metrics.si_p_walking);
+    e["si_p_standing"] = number(r.metrics.si_p_standing);
+    e["ttc_min"] = number(r.metrics.ttc_min);
+    e["ttc_lt1"] = r.metrics.ttc_lt1;
+    e["ttc_lt2"] = r.metrics.ttc_lt2;
     array.push_back(std::move(e));
   }
   writeTextFile(path, array.dump(1) + "\n");
@@ -363,8 +407,9 @@ RunOutput runReport(const ReportSpec& spec, const std::vector<const SocialCostSo
     md << "## " << method->name() << "\n\n" << markdownTable(summaries[method->name()]) << "\n";
   }
   const auto have = [&](const std::string& m) { return by_method.count(m) > 0; };
-  const std::pair<const char*, const char*> pairs[] = {
-      {"sngnn2d", "gmm"}, {"sngnn2d", "plain"}, {"gmm", "plain"}};
+  const std::pair<const char*, const char*> pairs[] = {{"sngnn2d", "gmm"},   {"sngnn2d", "gmm-vel"},
+                                                       {"sngnn2d", "plain"}, {"gmm-vel", "gmm"},
+                                                       {"gmm-vel", "plain"}, {"gmm", "plain"}};
   bool any_pair = false;
   for (const auto& [a, b] : pairs) {
     if (!have(a) || !have(b)) continue;

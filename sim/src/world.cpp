@@ -34,10 +34,19 @@ double SimObject::boundingRadius() const {
 }
 
 ScenarioSpec scenarioSpec(const std::string& name) {
-  if (name == "A") return {"A", 2, 1};
-  if (name == "B") return {"B", 4, 2};
-  if (name == "C") return {"C", 5, 3};
-  throw ConfigError("scenarioSpec: scenario = '" + name + "' must be A, B or C");
+  if (name == "A") return {"A", 2, 1, ScenarioLayout::Room};
+  if (name == "B") return {"B", 4, 2, ScenarioLayout::Room};
+  if (name == "C") return {"C", 5, 3, ScenarioLayout::Room};
+  if (name == "headon") return {"headon", 1, 1, ScenarioLayout::HeadOn};
+  if (name == "crossing") return {"crossing", 2, 1, ScenarioLayout::Crossing};
+  if (name == "overtake") return {"overtake", 1, 1, ScenarioLayout::Overtake};
+  throw ConfigError("scenarioSpec: scenario = '" + name +
+                    "' must be A, B, C, headon, crossing or overtake");
+}
+
+const std::vector<std::string>& scenarioNames() {
+  static const std::vector<std::string> names = {"A", "B", "C", "headon", "crossing", "overtake"};
+  return names;
 }
 
 void WorldOptions::validate() const {
@@ -73,6 +82,44 @@ void WorldOptions::validate() const {
   check::nonNegative(start_goal_min_m, kWhere, "start_goal_min_m");
   check::nonNegative(robot_planner_inflation_m, kWhere, "robot_planner_inflation_m");
   check::that(max_attempts >= 1, kWhere, "max_attempts", max_attempts, "must be >= 1");
+  // The walker scenarios. A corridor must leave the walker its wall clearance on its line.
+  check::that(std::isfinite(corridor_width_m) && corridor_width_m >= 2.0 * walker_wall_clearance_m,
+              kWhere, "corridor_width_m", corridor_width_m,
+              "must be finite and >= 2 * walker_wall_clearance_m");
+  check::positive(corridor_path_min_m, kWhere, "corridor_path_min_m");
+  check::that(std::isfinite(corridor_path_max_m) && corridor_path_max_m >= corridor_path_min_m,
+              kWhere, "corridor_path_max_m", corridor_path_max_m,
+              "must be finite and >= corridor_path_min_m");
+  check::positive(corridor_end_min_m, kWhere, "corridor_end_min_m");
+  check::that(std::isfinite(corridor_end_max_m) && corridor_end_max_m >= corridor_end_min_m, kWhere,
+              "corridor_end_max_m", corridor_end_max_m, "must be finite and >= corridor_end_min_m");
+  check::that(
+      std::isfinite(overtake_width_min_m) && overtake_width_min_m >= 2.0 * walker_wall_clearance_m,
+      kWhere, "overtake_width_min_m", overtake_width_min_m,
+      "must be finite and >= 2 * walker_wall_clearance_m");
+  check::that(std::isfinite(overtake_width_max_m) && overtake_width_max_m >= overtake_width_min_m,
+              kWhere, "overtake_width_max_m", overtake_width_max_m,
+              "must be finite and >= overtake_width_min_m");
+  check::positive(overtake_speed_min_mps, kWhere, "overtake_speed_min_mps");
+  check::that(
+      std::isfinite(overtake_speed_max_mps) && overtake_speed_max_mps >= overtake_speed_min_mps,
+      kWhere, "overtake_speed_max_mps", overtake_speed_max_mps,
+      "must be finite and >= overtake_speed_min_mps");
+  check::positive(crossing_path_min_m, kWhere, "crossing_path_min_m");
+  check::that(std::isfinite(crossing_path_max_m) && crossing_path_max_m >= crossing_path_min_m,
+              kWhere, "crossing_path_max_m", crossing_path_max_m,
+              "must be finite and >= crossing_path_min_m");
+  check::that(
+      std::isfinite(crossing_speed_max_mps) && crossing_speed_max_mps >= walker_speed_min_mps,
+      kWhere, "crossing_speed_max_mps", crossing_speed_max_mps,
+      "must be finite and >= walker_speed_min_mps");
+  check::nonNegative(crossing_timing_jitter_s, kWhere, "crossing_timing_jitter_s");
+  check::positive(robot_nominal_speed_mps, kWhere, "robot_nominal_speed_mps");
+  check::positive(robot_nominal_accel_mps2, kWhere, "robot_nominal_accel_mps2");
+  check::nonNegative(lateral_jitter_m, kWhere, "lateral_jitter_m");
+  check::nonNegative(robot_yaw_jitter_rad, kWhere, "robot_yaw_jitter_rad");
+  check::nonNegative(standing_path_clearance_m, kWhere, "standing_path_clearance_m");
+  check::nonNegative(walker_start_lag_s, kWhere, "walker_start_lag_s");
 }
 
 namespace {
@@ -198,14 +245,14 @@ class Placement {
   bool robot() {
     const double diagonal = (hi_ - lo_).norm();
     const double min_sg = std::min(opt_.start_goal_min_m, 0.6 * diagonal);
-    const adapters::GridGeometry geometry = plannerGeometry(world_.room, 0.1);
+    const adapters::GridGeometry geometry = plannerGeometry(world_.room, kReachResolutionM);
     const adapters::GridF traversal =
         staticTraversal(world_.room, world_.objects, geometry, opt_.robot_planner_inflation_m);
     for (int t = 0; t < opt_.max_attempts; ++t) {
       const Point2 s = randomPoint();
       const Point2 g = randomPoint();
       if ((s - g).norm() < min_sg || !robotClear(s) || !robotClear(g)) continue;
-      if (!planPath(traversal, geometry, s, g, AStarOptions{0.0, 0.1}, 0.0)) continue;
+      if (!reachable(traversal, geometry, s, g)) continue;
       world_.robot_start = s;
       world_.robot_goal = g;
       world_.robot_start_yaw = rng_.uniform(-std::numbers::pi, std::numbers::pi);
@@ -214,7 +261,56 @@ class Placement {
     return false;
   }
 
+  /// The walker scenarios' standing human: a uniform point at least wall_clearance_m from the
+  /// walls, spaced from everything placed, robot_entity_clearance_m from the robot's start and goal
+  /// (set before) and standing_path_clearance_m from every segment of `lines`; uniform heading.
+  bool standingOffLines(const std::vector<Segment>& lines) {
+    for (int t = 0; t < opt_.max_attempts; ++t) {
+      const Point2 p = randomPoint();
+      const double yaw = rng_.uniform(-std::numbers::pi, std::numbers::pi);
+      if (!inRoom(p, opt_.wall_clearance_m) || !spaced(p, opt_.human_radius_m)) continue;
+      if ((p - world_.robot_start).norm() < opt_.robot_entity_clearance_m ||
+          (p - world_.robot_goal).norm() < opt_.robot_entity_clearance_m ||
+          distanceToSegments(p, lines) < opt_.standing_path_clearance_m) {
+        continue;
+      }
+      addStandingHuman(p, yaw);
+      return true;
+    }
+    return false;
+  }
+
+  /// A walking human from `p` (heading to `g`, at rest) with desired speed `speed`.
+  void addWalker(const Point2& p, const Point2& g, double speed) {
+    SimHuman h;
+    h.id = next_id_++;
+    h.position = p;
+    h.walking = true;
+    h.desired_speed = speed;
+    h.goal = g;
+    h.yaw = std::atan2(g.y() - p.y(), g.x() - p.x());
+    world_.humans.push_back(h);
+    discs_.push_back({p, opt_.human_radius_m});
+  }
+
+  /// The check of robot(): the robot's goal is reachable from its start around walls and objects.
+  bool robotGoalReachable() const {
+    const adapters::GridGeometry geometry = plannerGeometry(world_.room, kReachResolutionM);
+    const adapters::GridF traversal =
+        staticTraversal(world_.room, world_.objects, geometry, opt_.robot_planner_inflation_m);
+    return reachable(traversal, geometry, world_.robot_start, world_.robot_goal);
+  }
+
  private:
+  /// Cells of the reachability grid [m] (the robot planner's resolution, NavOptions).
+  static constexpr double kReachResolutionM = 0.1;
+
+  static bool reachable(const adapters::GridF& traversal, const adapters::GridGeometry& geometry,
+                        const Point2& s, const Point2& g) {
+    return planPath(traversal, geometry, s, g, AStarOptions{0.0, kReachResolutionM}, 0.0)
+        .has_value();
+  }
+
   /// Two standing humans facing each other pair_distance_min_m to _max_m apart, interacting.
   bool facingPair() {
     const double hr = opt_.human_radius_m;
@@ -366,6 +462,107 @@ bool drawLayout(Rng& rng, const ScenarioSpec& spec, const WorldOptions& opt, Wor
   return place.walkingHumans(spec.walking) && place.robot();
 }
 
+/// An axis-aligned rectangle `length` along x and `width` along y, counter-clockwise from the
+/// origin.
+std::vector<Point2> rectangleRoom(double length, double width) {
+  return {{0, 0}, {length, 0}, {length, width}, {0, width}};
+}
+
+/// One attempt at a walker scenario's layout (docs/navigation.md, "Walker scenarios"); false when
+/// the standing people did not fit. The robot always drives along +x. Draws, in order: the
+/// lengths of the layout, the lateral offsets, the walker's speed (and for crossing the timing
+/// jitter and the side the walker comes from), then the standing people, then the robot's heading.
+bool drawWalkerLayout(Rng& rng, const ScenarioSpec& spec, const WorldOptions& opt, World& world) {
+  world.humans.clear();
+  world.objects.clear();
+  world.interactions.clear();
+  world.l_shaped = false;
+  const double jitter = opt.lateral_jitter_m;
+  const double clear = opt.robot_entity_clearance_m;
+  auto lateral = [&] { return rng.uniform(-jitter, jitter); };
+  Point2 start, goal, walker_start, walker_goal;
+  double speed = 0.0;
+  switch (spec.layout) {
+    case ScenarioLayout::HeadOn:
+    case ScenarioLayout::Overtake: {
+      const bool headon = spec.layout == ScenarioLayout::HeadOn;
+      const double width = headon ? opt.corridor_width_m
+                                  : rng.uniform(opt.overtake_width_min_m, opt.overtake_width_max_m);
+      const double behind = rng.uniform(opt.corridor_end_min_m, opt.corridor_end_max_m);
+      // Overtaking at 0.1 to 0.2 m/s of relative speed needs a longer way: 2 m more.
+      const double extra = headon ? 0.0 : 2.0;
+      const double path =
+          rng.uniform(opt.corridor_path_min_m + extra, opt.corridor_path_max_m + extra);
+      const double beyond = rng.uniform(opt.corridor_end_min_m, opt.corridor_end_max_m);
+      const double length = behind + path + beyond;
+      const double mid = 0.5 * width;
+      world.room = rectangleRoom(length, width);
+      start = {behind, mid + lateral()};
+      goal = {behind + path, mid + lateral()};
+      if (headon) {
+        // From 1 to 2 m short of the robot's goal (robot_entity_clearance_m from it) to 0 to
+        // 0.5 m behind the robot's start: the whole way towards the robot.
+        walker_start = {goal.x() - rng.uniform(clear, clear + 1.0), mid + lateral()};
+        walker_goal = {start.x() - rng.uniform(0.0, 0.5), mid + lateral()};
+        speed = rng.uniform(opt.walker_speed_min_mps, opt.walker_speed_max_mps);
+      } else {
+        // From 1 to 2 m ahead of the robot to the corridor's far end, the robot's way.
+        walker_start = {start.x() + rng.uniform(clear, clear + 1.0), mid + lateral()};
+        walker_goal = {length - opt.walker_wall_clearance_m, mid + lateral()};
+        speed = rng.uniform(opt.overtake_speed_min_mps, opt.overtake_speed_max_mps);
+      }
+      break;
+    }
+    case ScenarioLayout::Crossing: {
+      const double path = rng.uniform(opt.crossing_path_min_m, opt.crossing_path_max_m);
+      const double f = rng.uniform(0.4, 0.6);       // where along the robot's line the paths cross
+      const double margin = rng.uniform(1.0, 1.5);  // room beyond the robot's start and goal [m]
+      const double ahead = rng.uniform(2.0, 3.0);   // the walker's goal beyond the crossing [m]
+      speed = rng.uniform(opt.walker_speed_min_mps, opt.crossing_speed_max_mps);
+      // The robot's nominal time to the crossing point: accelerating to v at a, then cruising,
+      // t = d / v + v / (2 a); the walker starts so that it arrives then (give or take the
+      // jitter), counting the lag of its own start from rest.
+      const double v = opt.robot_nominal_speed_mps;
+      const double t_robot = f * path / v + v / (2.0 * opt.robot_nominal_accel_mps2);
+      const double t_walker =
+          t_robot + rng.uniform(-opt.crossing_timing_jitter_s, opt.crossing_timing_jitter_s);
+      const double approach = std::max(speed * (t_walker - opt.walker_start_lag_s), clear);
+      const bool from_below = rng.bernoulli(0.5);
+      const double edge = opt.walker_wall_clearance_m + 0.2;  // walker line ends from the walls
+      const double width = path + 2.0 * margin;
+      const double height = edge + approach + ahead + edge;
+      world.room = rectangleRoom(width, height);
+      const double line_y = from_below ? edge + approach : edge + ahead;
+      start = {margin, line_y};
+      goal = {margin + path, line_y};
+      const double cross_x = margin + f * path;
+      const double dir = from_below ? 1.0 : -1.0;  // the walker's direction along y
+      walker_start = {cross_x, line_y - dir * approach};
+      walker_goal = {cross_x, line_y + dir * ahead};
+      break;
+    }
+    case ScenarioLayout::Room:
+      return false;  // not a walker scenario (generateWorld does not call this for it)
+  }
+  world.robot_start = start;
+  world.robot_goal = goal;
+  Placement place(rng, opt, world);
+  place.addWalker(walker_start, walker_goal, speed);
+  const std::vector<Segment> lines = {{start, goal}, {walker_start, walker_goal}};
+  for (int k = 0; k < spec.standing; ++k) {
+    if (!place.standingOffLines(lines)) return false;
+  }
+  // Standing people first, then walkers (World::humans); the walker was placed first so that
+  // the standing people keep their distance from it.
+  std::stable_partition(world.humans.begin(), world.humans.end(),
+                        [](const SimHuman& h) { return !h.walking; });
+  if (!place.robotGoalReachable()) return false;
+  world.robot_start_yaw =
+      wrapAngle(std::atan2(goal.y() - start.y(), goal.x() - start.x()) +
+                rng.uniform(-opt.robot_yaw_jitter_rad, opt.robot_yaw_jitter_rad));
+  return true;
+}
+
 }  // namespace
 
 World generateWorld(std::uint64_t seed, const ScenarioSpec& scenario, const WorldOptions& options) {
@@ -378,8 +575,16 @@ World generateWorld(std::uint64_t seed, const ScenarioSpec& scenario, const Worl
   World world;
   world.seed = seed;
   world.scenario = scenario.name;
+  const bool walker_layout = scenario.layout != ScenarioLayout::Room;
+  if (walker_layout) {
+    check::that(scenario.walking == 1, "generateWorld", "scenario.walking", scenario.walking,
+                "must be 1 for a walker scenario (headon, crossing, overtake)");
+  }
   for (int attempt = 0; attempt < options.max_attempts * 20; ++attempt) {
-    if (drawLayout(rng, scenario, options, world)) return world;
+    if (walker_layout ? drawWalkerLayout(rng, scenario, options, world)
+                      : drawLayout(rng, scenario, options, world)) {
+      return world;
+    }
   }
   throw std::runtime_error("generateWorld: no layout fits for seed " + std::to_string(seed));
 }

@@ -93,3 +93,72 @@ TEST(Gmm, RejectsBadParameters) {
   p.sigma_side_m = 0.0;
   EXPECT_THROW(sim::gmmCostMap(Scene{}, p), sngnn2d::ConfigError);
 }
+
+namespace {
+
+Scene oneWalker(double vx, double vy) {
+  Scene s;
+  s.humans.push_back({1, 0, 0, std::atan2(vy, vx), vx, vy});  // at the robot, facing its motion
+  return s;
+}
+
+}  // namespace
+
+TEST(GmmVel, StretchedInFrontOfAWalkerNotBehind) {
+  const sim::GmmParams gmm;
+  const sim::GmmVelParams vel;
+  const Scene s = oneWalker(1.0, 0.0);  // 1 m/s along +x
+  // 1.5 m ahead: gmm's exp(-1.5^2 / 2) against the stretched front variance 1 + 5 * 1 = 6 times.
+  EXPECT_GT(sim::gmmVelCostAt(s, vel, 1.5, 0), sim::gmmCostAt(s, gmm, 1.5, 0) + 0.2);
+  EXPECT_NEAR(sim::gmmVelCostAt(s, vel, 1.5, 0), std::exp(-1.5 * 1.5 / (2 * 6.0)), 1e-12);
+  // Behind and beside: unchanged.
+  EXPECT_NEAR(sim::gmmVelCostAt(s, vel, -1.0, 0), sim::gmmCostAt(s, gmm, -1.0, 0), 1e-12);
+  EXPECT_NEAR(sim::gmmVelCostAt(s, vel, 0, 1.0), sim::gmmCostAt(s, gmm, 0, 1.0), 1e-12);
+  // Faster walkers stretch more; the peak stays at gmm's amplitude 1 (never above).
+  const Scene slow = oneWalker(0.5, 0.0);
+  EXPECT_GT(sim::gmmVelCostAt(s, vel, 1.5, 0), sim::gmmVelCostAt(slow, vel, 1.5, 0));
+  EXPECT_NEAR(sim::gmmVelCostAt(s, vel, 0, 0), 1.0, 1e-12);
+  const sngnn2d::MapF m = sim::gmmVelCostMap(s);
+  EXPECT_LE(m.maxCoeff(), 1.0F);
+  EXPECT_GE(m.minCoeff(), 0.0F);
+}
+
+TEST(GmmVel, FollowsTheVelocityNotTheHeading) {
+  // Facing +x but walking along +y (the robot's left): the stretch is along +y.
+  Scene s;
+  s.humans.push_back({1, 0, 0, 0.0, 0.0, 1.0});
+  const sim::GmmVelParams vel;
+  EXPECT_NEAR(sim::gmmVelCostAt(s, vel, 0, 1.5), std::exp(-1.5 * 1.5 / (2 * 6.0)), 1e-12);
+  EXPECT_LT(sim::gmmVelCostAt(s, vel, 0, -1.0), sim::gmmVelCostAt(s, vel, 0, 1.0));
+  // Below 0.1 m/s (the ROS plugin's "still") the velocity is ignored.
+  Scene still;
+  still.humans.push_back({1, 0, 0, 0.0, 0.0, 0.05});
+  EXPECT_EQ(sim::gmmVelCostAt(still, vel, 0, 1.5), sim::gmmCostAt(still, sim::GmmParams{}, 0, 1.5));
+}
+
+TEST(GmmVel, AllSpeedsZeroIsGmm) {
+  // Two standing people, an interaction and a person facing an object: gmm's map within 1e-6.
+  Scene s;
+  s.humans.push_back({1, 2.0, 1.0, 0.3, 0, 0});
+  s.humans.push_back({2, 3.0, 1.5, -2.8, 0, 0});
+  s.humans.push_back({3, -1.0, -2.0, 1.2, 0, 0});
+  s.objects.push_back({4, -1.0, -1.2, 0.0});
+  s.interactions.push_back({1, 2});
+  s.interactions.push_back({3, 4});
+  const sngnn2d::MapF a = sim::gmmCostMap(s);
+  const sngnn2d::MapF b = sim::gmmVelCostMap(s);
+  EXPECT_LE((a - b).cwiseAbs().maxCoeff(), 1e-6F);
+  EXPECT_GT(a.maxCoeff(), 0.9F);
+}
+
+TEST(GmmVel, BadParameters) {
+  sim::GmmVelParams p;
+  p.speed_factor = -1.0;
+  EXPECT_THROW(sim::gmmVelCostMap(oneWalker(1, 0), p), sngnn2d::ConfigError);
+  p = {};
+  p.amplitude = 1.5;  // above the planner's largest social cost
+  EXPECT_THROW(sim::gmmVelCostMap(oneWalker(1, 0), p), sngnn2d::ConfigError);
+  p = {};
+  p.gmm.sigma_front_m = 0.0;
+  EXPECT_THROW(sim::gmmVelCostMap(oneWalker(1, 0), p), sngnn2d::ConfigError);
+}

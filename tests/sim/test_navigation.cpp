@@ -128,3 +128,49 @@ TEST(Navigation, RejectsBadOptions) {
   auto engine = std::make_shared<const sngnn2d::Engine>(sngnn2d::initRandomModel(one_d, 1));
   EXPECT_THROW(sim::makeSngnn2dMethod(engine), sngnn2d::ConfigError);
 }
+
+TEST(Navigation, WalkerScenariosRunWithPlainAndGmmVel) {
+  // One episode of each walker scenario (seed 1, as runBatch runs it) with plain and gmm-vel: the
+  // walker and the standing people make every group metric defined, and the TTC is consistent.
+  sim::BatchSpec spec;
+  spec.episodes = 1;
+  spec.seed = 1;
+  sim::NavOptions o;
+  o.keep_trajectory = false;
+  o.timeout_s = 40.0;
+  for (const std::string scenario : {"headon", "crossing", "overtake"}) {
+    spec.scenario = scenario;
+    for (const std::string method : {"plain", "gmm-vel"}) {
+      SCOPED_TRACE(scenario + " " + method);
+      const auto results = sim::runBatch(spec, *sim::makeMethod(method), o);
+      ASSERT_EQ(results.size(), 1u);
+      const sim::EpisodeResult& r = results[0];
+      EXPECT_EQ(r.scenario, scenario);
+      EXPECT_EQ(r.method, method);
+      EXPECT_EQ(r.collisions.obstacles, 0);
+      EXPECT_GT(r.plans, 0);
+      EXPECT_TRUE(std::isfinite(r.metrics.si_i_walking));
+      EXPECT_TRUE(std::isfinite(r.metrics.si_p_walking));
+      EXPECT_TRUE(std::isfinite(r.metrics.si_p_standing));
+      EXPECT_LE(r.metrics.si_p_walking, r.metrics.si_p + 1e-9);
+      EXPECT_LE(r.metrics.si_p_standing, r.metrics.si_p + 1e-9);
+      EXPECT_LE(r.metrics.ttc_lt1, r.metrics.ttc_lt2);
+      EXPECT_GE(r.metrics.ttc_min, 0.0);
+      if (r.collisions.humans > 0) {
+        EXPECT_EQ(r.metrics.ttc_min, 0.0);
+      }
+    }
+  }
+}
+
+TEST(Navigation, HeadOnWalkerBringsTheRobotOnACollisionCourse) {
+  // Head-on in a 2 m corridor: at some step the walker and the plain robot close in on each other.
+  const sim::World w = sim::generateWorld(2, sim::scenarioSpec("headon"));
+  sim::NavOptions o;
+  o.keep_trajectory = false;
+  o.timeout_s = 30.0;
+  const sim::EpisodeResult r = sim::runEpisode(w, *sim::makePlainMethod(), o);
+  EXPECT_TRUE(std::isfinite(r.metrics.ttc_min));
+  EXPECT_GT(r.metrics.ttc_lt2, 0.0);
+  EXPECT_GT(r.metrics.si_p_walking, 0.0);
+}

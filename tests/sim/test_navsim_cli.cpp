@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -55,6 +56,63 @@ TEST(NavsimCli, WritesEpisodesAndSummary) {
   fs::remove_all(out);
 }
 
+TEST(NavsimCli, WalkerScenarioWithGmmVelWritesTheWalkerMetrics) {
+  const fs::path out = freshDir("headon");
+  ASSERT_EQ(run("navsim --method gmm-vel --scenario headon --episodes 2 --seed 1 --plots 0 --out " +
+                out.string()),
+            0);
+  std::ifstream in(out / "episodes.json");
+  const auto episodes = nlohmann::ordered_json::parse(in);  // keeps the file's key order
+  ASSERT_EQ(episodes.size(), 2u);
+  for (const auto& e : episodes) {
+    EXPECT_EQ(e.at("scenario"), "headon");
+    EXPECT_EQ(e.at("method"), "gmm-vel");
+    // The keys of before, in their order, then the walker metrics.
+    std::vector<std::string> keys;
+    for (auto it = e.begin(); it != e.end(); ++it) keys.push_back(it.key());
+    const std::vector<std::string> expected = {"seed",
+                                               "tau",
+                                               "d_t",
+                                               "chc",
+                                               "d_min",
+                                               "si_i",
+                                               "si_p",
+                                               "si_r",
+                                               "success",
+                                               "collisions",
+                                               "scenario",
+                                               "method",
+                                               "reached",
+                                               "timeout",
+                                               "human_collisions",
+                                               "walking_human_collisions",
+                                               "obstacle_collisions",
+                                               "plans",
+                                               "plan_failures",
+                                               "straight_line_m",
+                                               "social_ms",
+                                               "plan_ms",
+                                               "si_i_walking",
+                                               "si_p_walking",
+                                               "si_p_standing",
+                                               "ttc_min",
+                                               "ttc_lt1",
+                                               "ttc_lt2"};
+    EXPECT_EQ(keys, expected);
+    // A walker and a standing person in every headon world: the group metrics are numbers.
+    for (const char* key :
+         {"si_i_walking", "si_p_walking", "si_p_standing", "ttc_lt1", "ttc_lt2"}) {
+      EXPECT_TRUE(e.at(key).is_number()) << key;
+    }
+    EXPECT_TRUE(e.at("ttc_min").is_number() || e.at("ttc_min").is_null());
+  }
+  std::ifstream md(out / "summary.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("| gmm-vel | S_headon | 2 |"), std::string::npos) << text;
+  EXPECT_NE(text.find("TTC < 1 s (%)"), std::string::npos) << text;
+  fs::remove_all(out);
+}
+
 TEST(NavsimCli, SameSeedsAcrossMethods) {
   const fs::path a = freshDir("plain"), b = freshDir("gmm2");
   ASSERT_EQ(
@@ -84,6 +142,7 @@ TEST(NavsimCli, ExitCodesForWhatIsNotThere) {
           out.string()),
       3);
   EXPECT_EQ(run("navsim --method nope --scenario A --out " + out.string()), 2);
+  EXPECT_EQ(run("navsim --method gmm --scenario sideways --out " + out.string()), 2);
   EXPECT_EQ(run("navsim-report --episodes 1 --methods plain,nope --out " + out.string()), 2);
   EXPECT_EQ(run("navsim-report --episodes 1 --scenarios A,D --out " + out.string()), 2);
   EXPECT_FALSE(fs::exists(out));  // refused before anything was written

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -68,7 +69,7 @@ class FailingMethod final : public sim::SocialCostSource {
 }  // namespace
 
 TEST(SimMethods, MakeMethodByName) {
-  EXPECT_EQ(sim::methodNames(), (std::vector<std::string>{"plain", "gmm", "sngnn2d"}));
+  EXPECT_EQ(sim::methodNames(), (std::vector<std::string>{"plain", "gmm", "gmm-vel", "sngnn2d"}));
   const auto engine = randomEngine();
   for (const std::string& name : sim::methodNames()) {
     const auto method = sim::makeMethod(name, engine);
@@ -81,6 +82,9 @@ TEST(SimMethods, MakeMethodByName) {
   EXPECT_FALSE(sim::makeMethod("plain")->socialCost(scene, cost));  // walls only
   ASSERT_TRUE(sim::makeMethod("gmm")->socialCost(scene, cost));
   EXPECT_GT(cost.maxCoeff(), 0.5F);  // a person 1 m ahead
+  ASSERT_TRUE(sim::makeMethod("gmm-vel")->socialCost(scene, cost));
+  EXPECT_GT(cost.maxCoeff(), 0.5F);
+  EXPECT_LE(cost.maxCoeff(), 1.0F);
   ASSERT_TRUE(sim::makeMethod("sngnn2d", engine)->socialCost(scene, cost));
   EXPECT_GE(cost.minCoeff(), 0.0F);
   EXPECT_LE(cost.maxCoeff(), 1.0F);
@@ -340,4 +344,55 @@ TEST(SimBatch, AnEpisodesExceptionReachesTheCaller) {
   sim::BatchSpec spec;
   spec.jobs = 0;
   EXPECT_THROW(sim::runBatch(spec, failing, fastOptions()), sngnn2d::ConfigError);
+}
+
+TEST(SimReport, WalkerMetricsInJsonTablesAndPairs) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  sim::EpisodeResult a;
+  a.seed = 1;
+  a.scenario = "headon";
+  a.method = "gmm-vel";
+  a.reached = true;
+  a.metrics.si_i_walking = 2.0;
+  a.metrics.si_p_walking = 10.0;
+  a.metrics.si_p_standing = kNaN;  // nobody standing
+  a.metrics.ttc_min = kInf;        // never on a collision course
+  a.metrics.ttc_lt1 = 0.0;
+  a.metrics.ttc_lt2 = 0.0;
+  sim::EpisodeResult b = a;
+  b.method = "gmm";
+  b.metrics.si_p_walking = 30.0;
+  b.metrics.ttc_min = 0.8;
+  b.metrics.ttc_lt1 = 4.0;
+  b.metrics.ttc_lt2 = 9.0;
+
+  const TempDir dir("walker_json");
+  sim::writeEpisodesJson({a, b}, dir.path() / "episodes.json");
+  const std::string json = readText(dir.path() / "episodes.json");
+  EXPECT_NE(json.find("\"si_p_standing\": null"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"ttc_min\": null"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"ttc_min\": 0.8"), std::string::npos) << json;
+  EXPECT_LT(json.find("\"plan_ms\""), json.find("\"si_i_walking\""));  // after the old keys
+  EXPECT_LT(json.find("\"si_i_walking\""), json.find("\"ttc_lt2\""));
+
+  const sim::BatchSummary sa = sim::summarize({a});
+  EXPECT_EQ(sa.si_p_walking.n, 1);
+  EXPECT_EQ(sa.si_p_walking.mean, 10.0);
+  EXPECT_EQ(sa.si_p_standing.n, 0);  // the empty group is left out
+  EXPECT_EQ(sa.ttc_min.n, 0);        // so is +infinity
+  EXPECT_EQ(sa.ttc_lt1.n, 1);
+  const std::string table = sim::markdownTable({sa, sim::summarize({b})});
+  EXPECT_NE(table.find("si_p walking (%) | si_p standing (%) | TTC min (s)"), std::string::npos);
+  EXPECT_NE(table.find("| 2.0 (0.0) | 10.0 (0.0) | - | - | 0.0 (0.0) | 0.0 (0.0) |"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("| 0.80 (0.00) | 4.0 (0.0) | 9.0 (0.0) |"), std::string::npos) << table;
+
+  const std::string pairs = sim::pairedComparison({a}, {b});
+  EXPECT_NE(pairs.find("si_p walking (%) | si_p standing (%) | TTC < 1 s (%) |"), std::string::npos)
+      << pairs;
+  // si_p_walking 10 - 30, si_p_standing not defined, ttc_lt1 0 - 4.
+  EXPECT_NE(pairs.find("| -20.0 (0.0); 1 / 0 | - | -4.0 (0.0); 1 / 0 |"), std::string::npos)
+      << pairs;
 }

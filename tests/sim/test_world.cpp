@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/sim/simulator.hpp"
@@ -20,6 +22,144 @@ TEST(World, ScenarioTypes) {
   EXPECT_EQ(sim::scenarioSpec("C").standing, 5);
   EXPECT_EQ(sim::scenarioSpec("C").walking, 3);
   EXPECT_THROW(sim::scenarioSpec("D"), sngnn2d::ConfigError);
+  EXPECT_EQ(sim::scenarioSpec("headon").layout, sim::ScenarioLayout::HeadOn);
+  EXPECT_EQ(sim::scenarioSpec("crossing").layout, sim::ScenarioLayout::Crossing);
+  EXPECT_EQ(sim::scenarioSpec("overtake").layout, sim::ScenarioLayout::Overtake);
+  EXPECT_EQ(sim::scenarioSpec("A").layout, sim::ScenarioLayout::Room);
+  for (const std::string& name : sim::scenarioNames()) {
+    EXPECT_EQ(sim::scenarioSpec(name).name, name);
+  }
+  try {
+    (void)sim::scenarioSpec("HeadOn");
+    FAIL() << "no exception";
+  } catch (const sngnn2d::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("'HeadOn'"), std::string::npos) << e.what();
+  }
+}
+
+namespace {
+
+/// The only walking human of a walker scenario's world.
+const sim::SimHuman& theWalker(const sim::World& w) {
+  const sim::SimHuman* walker = nullptr;
+  for (const sim::SimHuman& h : w.humans) {
+    if (h.walking) {
+      EXPECT_EQ(walker, nullptr) << "more than one walker";
+      walker = &h;
+    }
+  }
+  if (walker == nullptr) throw std::runtime_error("no walker");
+  return *walker;
+}
+
+}  // namespace
+
+TEST(World, WalkerScenariosFollowTheirRules) {
+  const sim::WorldOptions opt;
+  const double robot_max_speed = sim::RobotLimits{}.max_speed_mps;
+  for (const std::string name : {"headon", "crossing", "overtake"}) {
+    const sim::ScenarioSpec spec = sim::scenarioSpec(name);
+    double min_length = 1e9, max_length = 0.0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      const sim::World w = sim::generateWorld(seed, spec);
+      SCOPED_TRACE(name + " seed " + std::to_string(seed));
+      EXPECT_EQ(w.scenario, name);
+      EXPECT_GT(sngnn2d::signedArea(w.room), 0.0);
+      ASSERT_EQ(w.room.size(), 4u);
+      int standing = 0, walking = 0;
+      bool walkers_started = false;
+      for (const sim::SimHuman& h : w.humans) {
+        if (h.walking) walkers_started = true;
+        EXPECT_FALSE(!h.walking && walkers_started) << "standing humans come first";
+        (h.walking ? walking : standing)++;
+        EXPECT_TRUE(sim::pointInPolygon(h.position, w.room));
+        EXPECT_GE(sim::distanceToSegments(h.position, w.walls()),
+                  (h.walking ? opt.walker_wall_clearance_m : opt.wall_clearance_m) - 1e-9);
+        EXPECT_GE((h.position - w.robot_start).norm(), 1.0 - 1e-9);
+        EXPECT_GE((h.position - w.robot_goal).norm(), 1.0 - 1e-9);
+      }
+      EXPECT_EQ(standing, spec.standing);
+      EXPECT_EQ(walking, 1);
+      EXPECT_TRUE(w.objects.empty());
+      // The robot: inside, clear of the walls, heading roughly at its goal.
+      EXPECT_GE(sim::distanceToSegments(w.robot_start, w.walls()), 0.6 - 1e-9);
+      EXPECT_GE(sim::distanceToSegments(w.robot_goal, w.walls()), 0.6 - 1e-9);
+      const Point2 line = w.robot_goal - w.robot_start;
+      const Point2 dir = line.normalized();
+      EXPECT_GT(sim::headingVector(w.robot_start_yaw).dot(dir), std::cos(0.3) - 1e-9);
+      const sim::SimHuman& walker = theWalker(w);
+      const Point2 walker_dir = sim::headingVector(walker.yaw);
+      EXPECT_NEAR(walker_dir.dot((walker.goal - walker.position).normalized()), 1.0, 1e-9);
+      // Standing people off both lines.
+      const std::vector<sim::Segment> lines = {{w.robot_start, w.robot_goal},
+                                               {walker.position, walker.goal}};
+      for (const sim::SimHuman& h : w.humans) {
+        if (!h.walking) {
+          EXPECT_GE(sim::distanceToSegments(h.position, lines), opt.standing_path_clearance_m);
+        }
+      }
+      const double ahead = (walker.position - w.robot_start).dot(dir);  // along the robot's way
+      const double across =
+          std::abs((walker.position - w.robot_start).dot(Point2(-dir.y(), dir.x())));
+      if (name == "headon") {
+        // A 2 m corridor; the walker starts ahead of the robot, on its line, heading at it.
+        EXPECT_NEAR(std::min(w.room[2].x(), w.room[2].y()), 2.0, 1e-9);
+        EXPECT_GT(ahead, 2.0);
+        EXPECT_LT(ahead, line.norm());
+        EXPECT_LT(across, 0.5);
+        EXPECT_LT(walker_dir.dot(dir), -0.99);
+        EXPECT_GE(walker.desired_speed, opt.walker_speed_min_mps);
+        EXPECT_LE(walker.desired_speed, opt.walker_speed_max_mps);
+      } else if (name == "crossing") {
+        // The walker's way is perpendicular to the robot's and crosses it between start and goal,
+        // and at their nominal speeds both reach the crossing point within the jitter.
+        EXPECT_LT(std::abs(walker_dir.dot(dir)), 0.05);
+        EXPECT_GT(ahead, 0.3 * line.norm());
+        EXPECT_LT(ahead, 0.7 * line.norm());
+        const Point2 normal(-dir.y(), dir.x());
+        EXPECT_LT((walker.goal - w.robot_start).dot(normal) *
+                      (walker.position - w.robot_start).dot(normal),
+                  0.0)
+            << "the walker's start and goal lie on both sides of the robot's line";
+        const double t_robot = ahead / robot_max_speed + robot_max_speed / (2.0 * 0.5);
+        const double t_walker = across / walker.desired_speed + opt.walker_start_lag_s;
+        EXPECT_LT(std::abs(t_walker - t_robot), opt.crossing_timing_jitter_s + 1e-9);
+      } else {
+        // The walker ahead on the robot's line, walking its way, slower than the robot.
+        EXPECT_GE(ahead, 1.0 - 1e-9);
+        EXPECT_LT(across, 0.5);
+        EXPECT_GT(walker_dir.dot(dir), 0.99);
+        EXPECT_LT(walker.desired_speed, robot_max_speed);
+        EXPECT_GE(walker.desired_speed, opt.overtake_speed_min_mps);
+      }
+      const double length = line.norm();
+      min_length = std::min(min_length, length);
+      max_length = std::max(max_length, length);
+    }
+    EXPECT_GT(max_length - min_length, 0.5) << name << ": lengths vary with the seed";
+  }
+}
+
+TEST(World, WalkerScenariosAreDeterministicPerSeed) {
+  for (const std::string name : {"headon", "crossing", "overtake"}) {
+    const sim::World a = sim::generateWorld(9, sim::scenarioSpec(name));
+    const sim::World b = sim::generateWorld(9, sim::scenarioSpec(name));
+    const sim::World c = sim::generateWorld(10, sim::scenarioSpec(name));
+    ASSERT_EQ(a.room.size(), b.room.size());
+    for (std::size_t k = 0; k < a.room.size(); ++k) EXPECT_EQ(a.room[k], b.room[k]) << name;
+    ASSERT_EQ(a.humans.size(), b.humans.size());
+    for (std::size_t k = 0; k < a.humans.size(); ++k) {
+      EXPECT_EQ(a.humans[k].position, b.humans[k].position) << name;
+      EXPECT_EQ(a.humans[k].goal, b.humans[k].goal) << name;
+      EXPECT_EQ(a.humans[k].desired_speed, b.humans[k].desired_speed) << name;
+    }
+    EXPECT_EQ(a.robot_start, b.robot_start) << name;
+    EXPECT_EQ(a.robot_goal, b.robot_goal) << name;
+    EXPECT_EQ(a.robot_start_yaw, b.robot_start_yaw) << name;
+    EXPECT_NE(a.robot_goal, c.robot_goal) << name;
+    sim::Simulator s(a);
+    EXPECT_NO_THROW(sngnn2d::validateScene(s.scene())) << name;
+  }
 }
 
 TEST(World, SameSeedSameWorld) {

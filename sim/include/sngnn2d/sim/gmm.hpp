@@ -16,6 +16,22 @@
 //
 // cost(p) = max over every g_h and g_i (and 0 with nobody around), in [0, 1]. Walls play no part:
 // the planner grid adds them as lethal obstacles.
+//
+// The velocity-stretched variant ("gmm-vel", gmmVelCostMap): the personal space of a human moving
+// at speed s = |v| >= still_speed is turned to the direction of its velocity v, and its variance
+// in front (a >= 0 along v) is multiplied by 1 + speed_factor * s:
+//
+//     s_a = sigma_front * sqrt(1 + speed_factor * s) when a >= 0, sigma_rear when a < 0
+//
+// with sigma_side unchanged; below still_speed the human's Gaussian is gmm's. This is the
+// proxemic layer of ROS's social_navigation_layers (D. V. Lu, wg-perception/people,
+// proxemic_layer.cpp: front variance covariance * (1 + factor * |v|), factor 5 by default, the
+// front half-plane along the velocity) and of robotics-upo's nav2_social_costmap_plugin
+// (social_layer.cpp: the same stretch with speed_factor_multiplier = 5, used from 0.1 m/s, its
+// tolerance_vel_still), on our Gaussians. Both scale the whole layer by an amplitude on Nav2's
+// 0..254 scale (77 and 255 by default); ours is a cost in [0, 1] with amplitude 1, gmm's, so that
+// with every speed zero gmm-vel is gmm. A social cost is only a weight in our planner, never
+// lethal (navigation.hpp). Interaction spaces are gmm's.
 #pragma once
 
 #include "sngnn2d/scene.hpp"
@@ -52,5 +68,27 @@ void gmmCostMap(const Scene& scene, const GmmParams& params, MapF& out);
 
 /// Cost of one robot-frame point (what gmmCostMap evaluates at each cell centre).
 double gmmCostAt(const Scene& scene, const GmmParams& params, double x, double y);
+
+/// Parameters of gmm-vel (above). Defaults: the two ROS layers' (factor 5, still below 0.1 m/s),
+/// gmm's Gaussians and amplitude.
+struct GmmVelParams {
+  GmmParams gmm;
+  double speed_factor = 5.0;     ///< front variance * (1 + speed_factor * |v|) [s/m]; >= 0
+  double still_speed_mps = 0.1;  ///< below this speed a human's Gaussian is gmm's [m/s]; >= 0
+  double amplitude = 1.0;        ///< the cost at a person's centre; (0, 1]
+
+  /// @throws ConfigError naming the field and value.
+  void validate() const;
+};
+
+/// The gmm-vel cost map of `scene` (the humans' vx, vy: robot frame, m/s); cost in [0, amplitude].
+/// @throws ConfigError when params are invalid.
+MapF gmmVelCostMap(const Scene& scene, const GmmVelParams& params = {});
+
+/// Same, into `out` (resized only when needed).
+void gmmVelCostMap(const Scene& scene, const GmmVelParams& params, MapF& out);
+
+/// Cost of one robot-frame point under gmm-vel.
+double gmmVelCostAt(const Scene& scene, const GmmVelParams& params, double x, double y);
 
 }  // namespace sngnn2d::sim

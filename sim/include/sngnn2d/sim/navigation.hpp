@@ -36,7 +36,7 @@ namespace sngnn2d::sim {
 class SocialCostSource {
  public:
   virtual ~SocialCostSource() = default;
-  /// "sngnn2d", "gmm" or "plain".
+  /// "sngnn2d", "gmm", "gmm-vel" or "plain".
   virtual std::string name() const = 0;
   /// Fills `cost` (kMapSize x kMapSize, image order, robot frame, values in [0, 1]) for `scene`
   /// and returns true; returns false when the method has no social layer (walls only).
@@ -48,15 +48,18 @@ class SocialCostSource {
 std::unique_ptr<SocialCostSource> makePlainMethod();
 /// The Gaussian proxemics baseline (gmm.hpp).
 std::unique_ptr<SocialCostSource> makeGmmMethod(const GmmParams& params = {});
+/// The velocity-stretched Gaussian of the ROS social layers (gmm.hpp, gmmVelCostMap).
+std::unique_ptr<SocialCostSource> makeGmmVelMethod(const GmmVelParams& params = {});
 /// SNGNN-2D: cost = 1 - engine.infer(scene). The engine must hold a 2d model.
 /// @throws ConfigError when the engine is null or its model is not a 2d model.
 std::unique_ptr<SocialCostSource> makeSngnn2dMethod(std::shared_ptr<const Engine> engine);
 
-/// The names makeMethod accepts, in the order the report runs them: "plain", "gmm", "sngnn2d".
+/// The names makeMethod accepts, in the order the report runs them: "plain", "gmm", "gmm-vel",
+/// "sngnn2d".
 const std::vector<std::string>& methodNames();
 
-/// The method called `name`: "plain", "gmm" (default GmmParams) or "sngnn2d" (needs `engine`;
-/// plain and gmm ignore it).
+/// The method called `name`: "plain", "gmm" (default GmmParams), "gmm-vel" (default
+/// GmmVelParams) or "sngnn2d" (needs `engine`; the others ignore it).
 /// @throws ConfigError for another name, or for "sngnn2d" with a null engine or a model that is
 ///         not a 2d model; the message names the function and the value.
 std::unique_ptr<SocialCostSource> makeMethod(std::string_view name,
@@ -80,8 +83,9 @@ struct NavOptions {
   double inflation_margin_m = 0.1;    ///< added to the robot radius for walls and objects [m]
   adapters::Interpolation interpolation = adapters::Interpolation::Bilinear;
   TrackerOptions tracker;
-  /// Metric thresholds; body_offset_m should be the robot radius (the default).
-  MetricsOptions metrics{0.45, 1.2, 0.5, 0.3};
+  /// Metric thresholds; body_offset_m and robot_radius_m should be the robot radius and
+  /// human_radius_m the humans' body radius (the defaults: 0.3 m and 0.25 m).
+  MetricsOptions metrics{0.45, 1.2, 0.5, 0.3, 0.3, 0.25};
   bool keep_trajectory = true;  ///< fill EpisodeResult::robot_path / human_paths
 
   /// @throws ConfigError naming the field and value.

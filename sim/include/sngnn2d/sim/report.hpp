@@ -41,6 +41,10 @@ struct BatchSummary {
   int obstacle_collisions = 0;
   /// Over the episodes that reached the goal (d_min: those that also had a human in the room).
   Stat tau, d_t, chc, d_min, si_i, si_p, si_r;
+  /// Also over the episodes that reached the goal: the group metrics over those that had a human
+  /// of the group (the value is NaN otherwise), ttc_min over those that were ever on a collision
+  /// course (finite ttc_min).
+  Stat si_i_walking, si_p_walking, si_p_standing, ttc_min, ttc_lt1, ttc_lt2;
   double social_ms = 0.0;  ///< mean per planning cycle
   double plan_ms = 0.0;
 };
@@ -51,7 +55,9 @@ BatchSummary summarize(const std::vector<EpisodeResult>& results);
 std::string markdownTable(const std::vector<BatchSummary>& rows);
 
 /// Paired comparison of method a against method b on the episodes (same scenario and seed) that
-/// both reached the goal: mean of (a - b) per metric and how often a is lower, as Markdown.
+/// both reached the goal: mean of (a - b) per metric (tau, d_t, CHC, si_i, si_p, si_r,
+/// si_p_walking, si_p_standing, ttc_lt1; a pair whose difference is not finite, such as an empty
+/// group, is left out of that metric) and how often a is lower, as Markdown.
 std::string pairedComparison(const std::vector<EpisodeResult>& a,
                              const std::vector<EpisodeResult>& b);
 
@@ -63,7 +69,9 @@ std::string settingsText(const NavOptions& options, const WorldOptions& world = 
 /// The episodes as a JSON array, one object per episode with the keys seed, tau, d_t, chc, d_min
 /// (null when no human), si_i, si_p, si_r, success, collisions, then scenario, method, reached,
 /// timeout, human_collisions, walking_human_collisions, obstacle_collisions, plans, plan_failures,
-/// straight_line_m, social_ms, plan_ms. Replaces the file atomically.
+/// straight_line_m, social_ms, plan_ms, then si_i_walking, si_p_walking (null when no walking
+/// human), si_p_standing (null when no standing human), ttc_min (null when never on a collision
+/// course: +infinity), ttc_lt1, ttc_lt2 (metrics.hpp). Replaces the file atomically.
 /// @throws FileError (base/file_io.hpp) when the file cannot be written.
 void writeEpisodesJson(const std::vector<EpisodeResult>& results,
                        const std::filesystem::path& path);
@@ -103,7 +111,7 @@ struct RunOutput {
 
 /// One method on one scenario type (`sngnn2d navsim`).
 struct SummarySpec {
-  std::string scenario = "A";  ///< "A", "B" or "C"
+  std::string scenario = "A";  ///< a name of scenarioNames() (world.hpp)
   int episodes = 50;           ///< episode k uses seed + k; >= 1
   std::uint64_t seed = 1;
   int jobs = 1;   ///< episodes run in parallel; results do not depend on it; >= 1
@@ -124,7 +132,7 @@ RunOutput runSummary(const SummarySpec& spec, const SocialCostSource& method,
 
 /// The full protocol (`sngnn2d navsim-report`).
 struct ReportSpec {
-  std::vector<std::string> scenarios = {"A", "B", "C"};
+  std::vector<std::string> scenarios = scenarioNames();  ///< A, B, C and the walker scenarios
   int episodes = 50;  ///< per scenario type and method; episode k uses seed + k; >= 1
   std::uint64_t seed = 1;
   int jobs = 1;   ///< >= 1
@@ -137,7 +145,8 @@ struct ReportSpec {
 /// Runs every method (in the given order) on every scenario type with the same seeds and writes
 /// `out`/episodes.json (every episode, method by method, scenario by scenario), `out`/report.md
 /// (command, notes, settingsText, seeds and wall time, a table per method, the paired comparisons
-/// sngnn2d - gmm, sngnn2d - plain, gmm - plain of the methods present, the plots) and
+/// sngnn2d - gmm, sngnn2d - gmm-vel, sngnn2d - plain, gmm-vel - gmm, gmm-vel - plain, gmm - plain
+/// of the methods present, the plots) and
 /// `out`/plots/S<X>_seed<S+k>.png. `methods` may be empty (the report then has no tables).
 /// @throws ConfigError for an unusable spec, an unknown scenario, a null method or unusable
 ///         options (nothing run, nothing written); FileError when an output cannot be written;

@@ -15,6 +15,9 @@
 //   interactions  human-human (the pair faces each other) and human-object
 //   robot         start pose and goal inside the room, clear of walls, people and objects
 //
+// The walker scenarios (headon, crossing, overtake) lay out a corridor or a room around one
+// walker whose path meets the robot's, plus standing people off both paths (generateWorld).
+//
 // Determinism: generateWorld(seed, ...) depends only on (seed, scenario, options); its random
 // numbers come from sngnn2d::Rng (base/rng.hpp), whose output does not depend on the standard
 // library.
@@ -67,7 +70,7 @@ struct InteractionPair {
 /// One episode's world, as generated (initial state).
 struct World {
   std::uint64_t seed = 0;
-  std::string scenario;  ///< "A", "B", "C" or "custom"
+  std::string scenario;  ///< a name of scenarioNames() or "custom"
   bool l_shaped = false;
   std::vector<Point2> room;      ///< counter-clockwise polygon [m]
   std::vector<SimHuman> humans;  ///< standing humans first, then walking humans
@@ -80,16 +83,30 @@ struct World {
   std::vector<Segment> walls() const { return polygonEdges(room); }
 };
 
-/// The three scenario types of the protocol.
-struct ScenarioSpec {
-  std::string name;  ///< "A", "B" or "C"
-  int standing = 0;
-  int walking = 0;
+/// How a scenario type lays its world out.
+enum class ScenarioLayout : std::uint8_t {
+  Room,      ///< S_A, S_B, S_C: a random room, random people, objects, walkers between random goals
+  HeadOn,    ///< a 2 m wide corridor; a walker comes towards the robot along it
+  Crossing,  ///< a room; a walker crosses the robot's start-goal line at 90 degrees
+  Overtake,  ///< a wide corridor; a slower walker ahead walks the robot's way
 };
 
-/// S_A: 2 standing, 1 walking; S_B: 4 standing, 2 walking; S_C: 5 standing, 3 walking.
-/// @throws ConfigError for any other name.
+/// A scenario type: the three of the protocol and the three walker scenarios.
+struct ScenarioSpec {
+  std::string name;  ///< "A", "B", "C", "headon", "crossing", "overtake" (or "custom")
+  int standing = 0;
+  int walking = 0;
+  ScenarioLayout layout = ScenarioLayout::Room;
+};
+
+/// S_A: 2 standing, 1 walking; S_B: 4 standing, 2 walking; S_C: 5 standing, 3 walking (all
+/// ScenarioLayout::Room); "headon": 1 standing, 1 walking; "crossing": 2 standing, 1 walking;
+/// "overtake": 1 standing, 1 walking (docs/navigation.md, "Walker scenarios").
+/// @throws ConfigError for any other name (the message names it).
 ScenarioSpec scenarioSpec(const std::string& name);
+
+/// Every name scenarioSpec accepts, protocol types first: A, B, C, headon, crossing, overtake.
+const std::vector<std::string>& scenarioNames();
 
 /// Parameters of the generator. Defaults are ours (the paper does not give them); they are listed
 /// in docs/navigation.md.
@@ -121,6 +138,29 @@ struct WorldOptions {
   /// planner's margin (NavOptions) [m].
   double robot_planner_inflation_m = 0.4;
   int max_attempts = 500;  ///< draws per entity before the layout is redrawn
+
+  // The walker scenarios (headon, crossing, overtake; docs/navigation.md). Ours.
+  double corridor_width_m = 2.0;           ///< headon: the corridor's width [m]
+  double corridor_path_min_m = 5.0;        ///< headon: robot start-goal distance [m]
+  double corridor_path_max_m = 8.0;        ///<   (overtake: 2 m more, to leave room to pass)
+  double corridor_end_min_m = 2.3;         ///< corridor beyond the robot's start and goal [m]
+  double corridor_end_max_m = 3.0;         ///<   (room for the standing people there)
+  double overtake_width_min_m = 2.5;       ///< overtake: corridor width [m], wide enough for
+  double overtake_width_max_m = 3.5;       ///<   the robot (0.6 m) to pass a walker
+  double overtake_speed_min_mps = 0.3;     ///< overtake: walker's desired speed [m/s], below
+  double overtake_speed_max_mps = 0.4;     ///<   the robot's 0.5 m/s so that it can pass
+  double crossing_path_min_m = 4.0;        ///< crossing: robot start-goal distance [m]
+  double crossing_path_max_m = 6.0;        ///<
+  double crossing_speed_max_mps = 1.0;     ///< crossing: walker speed from walker_speed_min_mps
+  double crossing_timing_jitter_s = 1.0;   ///< crossing: +- on the walker's arrival time [s]
+  double robot_nominal_speed_mps = 0.5;    ///< RobotLimits::max_speed_mps, for the timing
+  double robot_nominal_accel_mps2 = 0.5;   ///< RobotLimits::max_accel_mps2, for the timing
+  double lateral_jitter_m = 0.2;           ///< +- on the lines' lateral positions [m]
+  double robot_yaw_jitter_rad = 0.3;       ///< +- on the robot's initial heading to its goal
+  double standing_path_clearance_m = 1.0;  ///< standing people from every start-goal line [m]
+  /// crossing: a walker starting from rest lags about v0 * tau behind v0 t (the social force's
+  /// relaxation time tau, 0.5 s), so it starts this much time's walk further away [s].
+  double walker_start_lag_s = 0.5;
 
   /// @throws ConfigError naming the field and value.
   void validate() const;
