@@ -179,27 +179,17 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
     fail(where, "not valid YAML: " + e.msg);
   }
   if (root.IsNull()) return;  // an empty file changes nothing
-  checkKeys(root,
-            {"model",
-             "domain",
-             "qos_files",
-             "log_level",
-             "node_name",
-             "threads",
-             "max_robots",
-             "max_robot_ids",
-             "ownership_strength",
-             "scene_expiry_s",
-             "status_period_s",
-             "silent_writer_s",
-             "robot_frame",
-             "native_input",
-             "ros2_namespaces",
-             "topics",
-             "qos",
-             "outputs",
-             "limits",
-             "ros2_inputs"},
+  checkKeys(root, {"model",           "rollout",
+                   "domain",          "qos_files",
+                   "log_level",       "node_name",
+                   "threads",         "max_robots",
+                   "max_robot_ids",   "ownership_strength",
+                   "scene_expiry_s",  "status_period_s",
+                   "silent_writer_s", "robot_frame",
+                   "native_input",    "ros2_namespaces",
+                   "topics",          "qos",
+                   "outputs",         "limits",
+                   "ros2_inputs"},
             where, "");
   // Relative paths in the file are relative to the file's folder.
   const auto base = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
@@ -210,6 +200,7 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
   std::string model;
   read(root, "model", model, where, "");
   if (!model.empty()) config.model = resolve(model);
+  read(root, "rollout", config.rollout, where, "");
   std::vector<std::string> qos_files;
   read(root, "qos_files", qos_files, where, "");
   if (root["qos_files"]) {

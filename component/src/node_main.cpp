@@ -67,6 +67,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> qos_files, namespaces;
   double expiry_s = 0.0, duration_s = 0.0;
   auto* o_model = app.add_option("--model", model, "Model file (required)");
+  bool rollout = false;
+  auto* o_rollout = app.add_flag("--rollout", rollout,
+                                 "Rollout baseline of a static model: one pass per predicted "
+                                 "future of the walking people (docs/dynamics.md)");
   app.add_option("--config", config_file, "YAML configuration file (flags override it)")
       ->check(CLI::ExistingFile);
   auto* o_domain = app.add_option("--domain", domain, "DDS domain id (0..232)");
@@ -126,6 +130,7 @@ int main(int argc, char** argv) {
   try {
     if (!config_file.empty()) loadYamlConfig(config_file, config);
     if (o_model->count()) config.model = model;
+    if (o_rollout->count()) config.rollout = rollout;
     if (o_domain->count()) config.domain_id = domain;
     if (o_qos->count()) config.qos_files.assign(qos_files.begin(), qos_files.end());
     if (o_ns->count()) config.component.ros2_namespaces = namespaces;
@@ -166,6 +171,7 @@ int main(int argc, char** argv) {
     sngnn2d::EngineOptions options;
     options.limits = config.component.limits;
     options.log = logger->engineCallback();
+    if (config.rollout) options.rollout = sngnn2d::PredictionOptions{};
     engine = std::make_shared<const sngnn2d::Engine>(sngnn2d::loadModel(config.model), options);
   } catch (const std::exception& e) {
     std::cerr << "sngnn2d_node: cannot load model '" << config.model.string() << "': " << e.what()

@@ -49,6 +49,7 @@ TEST(Config, DefaultsAreValid) {
 TEST(Config, YamlOverridesAndResolvesPathsAgainstTheFile) {
   const auto file = writeFile("node.yaml", R"(
 model: models/m.model
+rollout: true
 domain: 17
 qos_files: [profiles.xml]
 threads: 3
@@ -64,6 +65,7 @@ limits: {max_humans: 100}
   NodeConfig n;
   loadYamlConfig(file, n);
   EXPECT_EQ(n.model, file.parent_path() / "models/m.model");
+  EXPECT_TRUE(n.rollout);
   EXPECT_EQ(n.domain_id, 17);
   ASSERT_EQ(n.qos_files.size(), 1u);
   EXPECT_EQ(n.qos_files[0], file.parent_path() / "profiles.xml");

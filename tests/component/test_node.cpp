@@ -84,6 +84,47 @@ TEST(Node, AnswersAcrossProcessesAndStopsCleanlyOnSigterm) {
   fs::remove(yaml);
 }
 
+TEST(Node, RolloutRefusesAVelocityAwareModel) {
+  ArchitectureOptions arch;
+  arch.schema = GraphSchema::Dynamic;
+  const TemporaryFile dynamic{fs::temp_directory_path() /
+                              ("sngnn2d_node_test_" + std::to_string(::getpid()) + "_dyn.model")};
+  saveModel(initRandomModel(arch, 7), dynamic.path);
+  Process node({"--model", dynamic.path.string(), "--rollout"});
+  EXPECT_EQ(node.wait(), 3);
+  EXPECT_NE(node.output().find("rollout needs a 2d model of graph schema"), std::string::npos)
+      << node.output();
+}
+
+TEST(Node, RolloutServesTheRolloutMap) {
+  const int domain = kDomainBase + 3;
+  const auto yaml = writeText("rollout.yaml",
+                              "qos: {participant: sngnn2d_participant_localhost}\n"
+                              "scene_expiry_s: 30\nlog_level: warning\nrollout: true\n");
+  Process node({"--model", testModelPath().string(), "--config", yaml.string(), "--domain",
+                std::to_string(domain)});
+  auto app = testParticipant(domain);
+  comp::CostMapClient client(*app, clientOptions("rollout"));
+  ASSERT_TRUE(client.waitForNode(10s)) << node.output();
+  Scene walking = makeScene();
+  walking.humans[2].vx = 1.0;  // the person at the object stands (motion.hpp); this one walks
+  walking.interactions.pop_back();
+  comp::msg::KeyedScene_ m;
+  comp::sceneToMsg(walking, m);
+  EngineOptions options;
+  options.rollout = PredictionOptions{};
+  const Engine rollout(loadModel(testModelPath()), options);
+  const MapF expected = (1.0f - rollout.infer(comp::sceneFromMsg(m).scene).array()).matrix();
+  const auto map = client.request(walking);
+  ASSERT_TRUE(map.has_value()) << node.output();
+  EXPECT_TRUE(matricesNear(map->cost, expected, 1e-6));
+  EXPECT_FALSE(matricesNear(map->cost, expectedCost(walking), 1e-3))
+      << "the rollout map equals the plain map: the walker's future is missing";
+  node.signal(SIGTERM);
+  EXPECT_EQ(node.wait(), 0) << node.output();
+  fs::remove(yaml);
+}
+
 TEST(Node, StopsCleanlyOnSigint) {
   Process node({"--model", testModelPath().string(), "--domain", std::to_string(kDomainBase + 1)});
   ASSERT_TRUE(node.waitForOutput("ready on domain")) << node.output();

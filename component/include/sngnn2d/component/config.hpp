@@ -130,7 +130,10 @@ struct ComponentConfig {
 /// What sngnn2d_node adds around the component.
 struct NodeConfig {
   ComponentConfig component;
-  std::filesystem::path model;                   ///< required
+  std::filesystem::path model;  ///< required
+  /// Serve the rollout baseline of a static model (EngineOptions::rollout with the default
+  /// prediction of docs/dynamics.md): about one engine pass per distinct predicted scene.
+  bool rollout = false;
   int domain_id = 0;                             ///< 0..232
   std::vector<std::filesystem::path> qos_files;  ///< Fast DDS XML files loaded at start
   std::string log_level = "info";
