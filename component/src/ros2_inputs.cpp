@@ -495,10 +495,15 @@ struct Ros2Inputs::Impl {
         groups.push_back(std::move(indices));
       }
     }
+    // The time the component attributes to the message: its stamp, or for an unstamped one the
+    // time it is assembled (its arrival, or the tick of assemble_rate_hz), as the map's stamp. The
+    // heading memory runs on this clock, so an unstamped publisher's memory ages and expires.
+    const builtin_interfaces::msg::dds_::Time_ attributed =
+        stamp != 0 ? m.header().stamp() : stampNow();
     {
       std::lock_guard lock(r.mutex);
       const auto headings = r.headings.update(detections, Point2(robot.x, robot.y),
-                                              static_cast<double>(t != 0 ? t : 0) * 1e-9, groups);
+                                              static_cast<double>(toNs(attributed)) * 1e-9, groups);
       for (std::size_t k = 0; k < headings.size(); ++k) {
         scene.humans[k].yaw = wrapAngle(headings[k].yaw - robot.yaw);
         observed[k].yaw = scene.humans[k].yaw;
@@ -526,7 +531,7 @@ struct Ros2Inputs::Impl {
 
     SceneInput in;
     in.robot_id = r.ns;
-    in.stamp = stamp != 0 ? m.header().stamp() : stampNow();
+    in.stamp = attributed;
     in.frame_id = c.base_frame;
     {
       std::lock_guard lock(r.mutex);

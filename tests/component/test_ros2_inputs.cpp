@@ -232,6 +232,49 @@ TEST(Ros2Inputs, MissingTransformAndStalePeopleAreCountedAndTheNextIsAnswered) {
     return !maps.samples().empty();
   })) << "the good people message after bad ones was not answered";
   EXPECT_GE(node.status().heading_from_velocity, 1u);
+
+  // A publisher that leaves the stamp at zero (assembled at TF's latest time, t0 + 1 s): the
+  // heading memory runs on the time the node gives the message (its arrival), so a walker who
+  // stops keeps the heading they walked with. First right after the stamped walk above (were the
+  // memory's clock 0 there, that walk would be in its future and forgotten), then after an
+  // unstamped walk.
+  const Pose2D latest = mapBase(1.0);
+  const Point2 still_robot(2.0, 0.0);
+  people_msg::People_ stopped = good;
+  stopped.header().stamp(timeOf(0));
+  stopped.people()[0] = person("walker", toParent(latest, still_robot));
+  while (nowNs() < t0 + 200'000'000LL) std::this_thread::sleep_for(10ms);  // after that walk
+  const auto memory0 = node.status().heading_from_memory;
+  EXPECT_TRUE(waitUntil(
+      [&] {
+        robot.people.write(stopped);
+        return node.status().heading_from_memory > memory0;
+      },
+      3s))
+      << "an unstamped message forgot the stamped walk";
+  people_msg::People_ walking = stopped;
+  walking.people()[0] = person("walker", toParent(latest, still_robot), {0.0, 0.8});  // +y in map
+  const auto velocity0 = node.status().heading_from_velocity;
+  ASSERT_TRUE(waitUntil([&] {
+    robot.people.write(walking);
+    return node.status().heading_from_velocity > velocity0;
+  }));
+  Scene walked;
+  walked.humans = {{1, still_robot.x(), still_robot.y(), wrapAngle(M_PI / 2 - latest.yaw), 0, 0}};
+  comp::msg::Scene_ walked_msg;
+  comp::sceneToMsg(walked, walked_msg);
+  const MapF walked_map = expectedCost(walked_msg);
+  const auto memory1 = node.status().heading_from_memory;
+  EXPECT_TRUE(waitUntil(
+      [&] {
+        robot.people.write(stopped);
+        return node.status().heading_from_memory > memory1 &&
+               static_cast<bool>(
+                   matricesNear(comp::costFromMsg(maps.samples().back()), walked_map, 1e-5));
+      },
+      3s))
+      << "the unstamped walker who stopped does not keep their walking heading";
+
   // Every assembled scene is answered (or replaced by a newer one of the same robot).
   EXPECT_TRUE(waitUntil([&] {
     const auto s = node.status();
