@@ -7,6 +7,34 @@
 
 namespace sngnn2d::component {
 
+namespace {
+
+// silent_writer_s as a steady-clock duration: a matched writer silent this long is counted.
+detail::SteadyClock::duration silentWriterLimit(double silent_writer_s) {
+  return std::chrono::duration_cast<detail::SteadyClock::duration>(
+      std::chrono::duration<double>(silent_writer_s));
+}
+
+// The payloads the scene readers' types could not read, summed over the types.
+struct WireTotals {
+  std::uint64_t undecodable = 0;
+  std::uint64_t representation_mismatch = 0;
+  std::uint16_t last_representation = 0;  // of a type that saw a mismatch (the last such one)
+};
+
+WireTotals sumWire(const std::vector<const WireCounters*>& wire) {
+  WireTotals t;
+  for (const WireCounters* w : wire) {
+    const std::uint64_t mismatch = w->representation_mismatch;
+    t.undecodable += w->undecodable;
+    t.representation_mismatch += mismatch;
+    if (mismatch > 0) t.last_representation = w->last_representation;
+  }
+  return t;
+}
+
+}  // namespace
+
 void Component::Impl::requestStatus() {
   {
     std::lock_guard lock(status_mutex_);
@@ -46,15 +74,11 @@ void Component::Impl::statusLoop() {
 }
 
 void Component::Impl::checkWire() {
-  std::uint64_t mismatch = 0;
-  std::uint16_t last = 0;
-  for (const WireCounters* w : scene_wire_) {
-    mismatch += w->representation_mismatch;
-    if (w->representation_mismatch > 0) last = w->last_representation;
-  }
+  const WireTotals wire = sumWire(scene_wire_);
+  const std::uint64_t mismatch = wire.representation_mismatch;
   if (mismatch > mismatch_logged_) {
     logger_->error(std::to_string(mismatch - mismatch_logged_) + " scene payload(s) in " +
-                   wireRepresentationName(last) +
+                   wireRepresentationName(wire.last_representation) +
                    " could not be read: the node reads XCDR1 (plain CDR) only. The writer's types "
                    "are not @final or its data representation QoS says XCDR2; generate them from "
                    "idl/ (all @final) or set XCDR1 (idl/README.md, docs/qos.md)");
@@ -62,8 +86,7 @@ void Component::Impl::checkWire() {
     requestStatus();
   }
   if (config_.silent_writer_s <= 0) return;
-  const auto limit = std::chrono::duration_cast<SteadyClock::duration>(
-      std::chrono::duration<double>(config_.silent_writer_s));
+  const auto limit = silentWriterLimit(config_.silent_writer_s);
   const auto now = SteadyClock::now();
   std::vector<std::string> silent;
   {
@@ -176,13 +199,11 @@ StatusSnapshot Component::Impl::snapshot() const {
   s.rejected_samples_limit = rejected_samples_limit_;
   s.rejected_instances_limit = rejected_instances_limit_;
   s.rejected_samples_per_instance_limit = rejected_per_instance_limit_;
-  for (const WireCounters* w : scene_wire_) {
-    s.undecodable += w->undecodable;
-    s.representation_mismatch += w->representation_mismatch;
-  }
+  const WireTotals wire = sumWire(scene_wire_);
+  s.undecodable = wire.undecodable;
+  s.representation_mismatch = wire.representation_mismatch;
   if (config_.silent_writer_s > 0) {
-    const auto limit = std::chrono::duration_cast<SteadyClock::duration>(
-        std::chrono::duration<double>(config_.silent_writer_s));
+    const auto limit = silentWriterLimit(config_.silent_writer_s);
     const auto now = SteadyClock::now();
     std::lock_guard lock(writers_mutex_);
     for (const auto& [guid, w] : scene_writers_) {
