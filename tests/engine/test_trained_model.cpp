@@ -6,6 +6,7 @@
 
 #include <filesystem>
 
+#include "cost_probe.hpp"
 #include "sngnn2d/base/file_io.hpp"
 #include "sngnn2d/engine.hpp"
 
@@ -15,25 +16,8 @@ namespace {
 const std::filesystem::path kModel =
     std::filesystem::path(SNGNN2D_SOURCE_DIR) / "models" / "sngnn2d.model";
 
-Scene room() {
-  Scene s;
-  s.room = {{-3.5, -3.5}, {4.0, -3.5}, {4.0, 3.5}, {-3.5, 3.5}};
-  return s;
-}
-
-// Mean cost (1 - acceptability) over the cells within `radius` of robot-frame point (x, y).
-double meanCost(const MapF& acceptability, double x, double y, double radius) {
-  double sum = 0.0;
-  int n = 0;
-  for (int r = 0; r < kMapSize; ++r) {
-    for (int c = 0; c < kMapSize; ++c) {
-      if ((cellCentre({r, c}) - Point2(x, y)).norm() > radius) continue;
-      sum += 1.0 - acceptability(r, c);
-      ++n;
-    }
-  }
-  return sum / n;
-}
+using test::meanCost;
+using test::room;
 
 class TrainedModel : public ::testing::Test {
  protected:

@@ -3,13 +3,13 @@
 // checked against the library's teacher.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "cli_test_util.hpp"
 #include "sngnn2d/base/byte_io.hpp"
 #include "sngnn2d/model.hpp"
 #include "sngnn2d/socnav1.hpp"
@@ -20,25 +20,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using sngnn2d::test::runTool;
+using sngnn2d::test::slurp;
+
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("sngnn2d_bootstrap_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-/// Runs `sngnn2d <args>`, stdout and stderr into `log`; the exit status.
-int run(const std::string& args, const fs::path& log) {
-  const std::string cmd =
-      std::string("\"") + SNGNN2D_TOOL + "\" " + args + " > \"" + log.string() + "\" 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string textOf(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  return sngnn2d::test::freshDir("bootstrap_cli", name);
 }
 
 const std::string kModel1d = std::string(SNGNN2D_SOURCE_DIR) + "/models/sngnn1d.model";
@@ -46,17 +32,17 @@ const std::string kModel1d = std::string(SNGNN2D_SOURCE_DIR) + "/models/sngnn1d.
 TEST(GenerateCli, WithoutMotionWritesTheBytesOfEarlierVersions) {
   // The same pin as tests/training/test_generator.cpp, through the command line.
   const fs::path dir = freshDir("static");
-  ASSERT_EQ(run("generate --count 300 --seed 2025 --room-style socnav1 --out " +
-                    (dir / "s.jsonl").string(),
-                dir / "log"),
+  ASSERT_EQ(runTool("generate --count 300 --seed 2025 --room-style socnav1 --out " +
+                        (dir / "s.jsonl").string(),
+                    dir / "log"),
             0)
-      << textOf(dir / "log");
-  const std::string bytes = textOf(dir / "s.jsonl");
+      << slurp(dir / "log");
+  const std::string bytes = slurp(dir / "s.jsonl");
   EXPECT_EQ(bytes.size(), 284270u);
   EXPECT_EQ(sngnn2d::crc32(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()),
             0xb027f65cU);
-  EXPECT_EQ(run("generate --count 3 --seed 1 --speed-max 2 --out " + (dir / "x.jsonl").string(),
-                dir / "log"),
+  EXPECT_EQ(runTool("generate --count 3 --seed 1 --speed-max 2 --out " + (dir / "x.jsonl").string(),
+                    dir / "log"),
             2)
       << "--speed-max needs --motion";
   fs::remove_all(dir);
@@ -66,18 +52,18 @@ TEST(BootstrapCli, DynamicRunRecordsTheTeacherResumesAndRefusesOtherSettings) {
   const fs::path dir = freshDir("dynamic");
   const std::string scenes = (dir / "scenes.jsonl").string();
   const std::string out = (dir / "bs").string();
-  ASSERT_EQ(run("generate --count 6 --seed 2025 --room-style socnav1 --motion "
-                "--standing-fraction 0.2 --out " +
-                    scenes,
-                dir / "log"),
+  ASSERT_EQ(runTool("generate --count 6 --seed 2025 --room-style socnav1 --motion "
+                    "--standing-fraction 0.2 --out " +
+                        scenes,
+                    dir / "log"),
             0)
-      << textOf(dir / "log");
-  EXPECT_NE(textOf(scenes).find("\"vx\""), std::string::npos) << "someone walks";
+      << slurp(dir / "log");
+  EXPECT_NE(slurp(scenes).find("\"vx\""), std::string::npos) << "someone walks";
   const std::string common =
       "bootstrap --model " + kModel1d + " --scenes " + scenes + " --out " + out +
       " --shard-size 2 --threads 1 --dynamic --horizon-times 0,0.5,1,2 --tau 1.25";
-  ASSERT_EQ(run(common, dir / "log"), 0) << textOf(dir / "log");
-  EXPECT_NE(textOf(dir / "log").find("dynamic teacher"), std::string::npos) << textOf(dir / "log");
+  ASSERT_EQ(runTool(common, dir / "log"), 0) << slurp(dir / "log");
+  EXPECT_NE(slurp(dir / "log").find("dynamic teacher"), std::string::npos) << slurp(dir / "log");
 
   std::ifstream in(dir / "bs" / "index.json");
   const nlohmann::json index = nlohmann::json::parse(in);
@@ -105,17 +91,18 @@ TEST(BootstrapCli, DynamicRunRecordsTheTeacherResumesAndRefusesOtherSettings) {
   fs::remove(dir / "bs" / sngnn2d::training::shardName(1));
   const std::string base = "bootstrap --model " + kModel1d + " --scenes " + scenes + " --out " +
                            out + " --shard-size 2 --threads 1";
-  EXPECT_EQ(run(base + " --dynamic --horizon-times 0,0.5,1,2 --tau 1.5", dir / "log"), 2);
-  EXPECT_NE(textOf(dir / "log").find("\"tau_s\":1.25"), std::string::npos) << textOf(dir / "log");
-  EXPECT_EQ(run(base, dir / "log"), 2) << "a static run over a dynamic folder";
+  EXPECT_EQ(runTool(base + " --dynamic --horizon-times 0,0.5,1,2 --tau 1.5", dir / "log"), 2);
+  EXPECT_NE(slurp(dir / "log").find("\"tau_s\":1.25"), std::string::npos) << slurp(dir / "log");
+  EXPECT_EQ(runTool(base, dir / "log"), 2) << "a static run over a dynamic folder";
   EXPECT_FALSE(fs::exists(dir / "bs" / sngnn2d::training::shardName(1)));
-  ASSERT_EQ(run(common, dir / "log"), 0) << textOf(dir / "log");
-  EXPECT_NE(textOf(dir / "log").find("4 resumed"), std::string::npos) << textOf(dir / "log");
+  ASSERT_EQ(runTool(common, dir / "log"), 0) << slurp(dir / "log");
+  EXPECT_NE(slurp(dir / "log").find("4 resumed"), std::string::npos) << slurp(dir / "log");
   EXPECT_TRUE(fs::exists(dir / "bs" / sngnn2d::training::shardName(1)));
 
   // Teacher options without --dynamic, or unusable ones, are usage errors.
-  EXPECT_EQ(run(base + " --tau 2", dir / "log"), 2);
-  EXPECT_EQ(run(base + " --dynamic --horizon-times 0.5,1", dir / "log"), 2) << textOf(dir / "log");
+  EXPECT_EQ(runTool(base + " --tau 2", dir / "log"), 2);
+  EXPECT_EQ(runTool(base + " --dynamic --horizon-times 0.5,1", dir / "log"), 2)
+      << slurp(dir / "log");
   fs::remove_all(dir);
 }
 

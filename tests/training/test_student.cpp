@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "cost_probe.hpp"
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/socnav1.hpp"
@@ -21,25 +22,8 @@ const std::filesystem::path kModels = std::filesystem::path(SNGNN2D_SOURCE_DIR) 
 const std::filesystem::path kDynamicModel = kModels / "sngnn2d-dynamic.model";
 const std::filesystem::path kStaticModel = kModels / "sngnn2d.model";
 
-Scene room() {
-  Scene s;
-  s.room = {{-3.5, -3.5}, {4.0, -3.5}, {4.0, 3.5}, {-3.5, 3.5}};
-  return s;
-}
-
-// Mean cost (1 - acceptability) over the cells within `radius` of robot-frame point (x, y).
-double meanCost(const MapF& acceptability, double x, double y, double radius) {
-  double sum = 0.0;
-  int n = 0;
-  for (int r = 0; r < kMapSize; ++r) {
-    for (int c = 0; c < kMapSize; ++c) {
-      if ((cellCentre({r, c}) - Point2(x, y)).norm() > radius) continue;
-      sum += 1.0 - acceptability(r, c);
-      ++n;
-    }
-  }
-  return sum / n;
-}
+using test::meanCost;
+using test::room;
 
 // Mean cost along a segment from (x0, y0) to (x1, y1): discs of 0.4 m at 7 points.
 double costAlong(const MapF& map, double x0, double y0, double x1, double y1) {
