@@ -1,6 +1,6 @@
 // Test helpers for checks of a trained model on scenes whose answer is obvious
-// (tests/engine/test_trained_model.cpp, tests/training/test_student.cpp): the room they share and
-// the mean cost around a robot-frame point.
+// (tests/engine/test_trained_model.cpp, test_rollout.cpp, tests/training/test_student.cpp): the
+// room they share and the mean cost around a robot-frame point.
 #pragma once
 
 #include "sngnn2d/engine.hpp"

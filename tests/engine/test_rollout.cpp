@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 
+#include "cost_probe.hpp"
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/motion.hpp"
@@ -13,14 +14,11 @@
 namespace sngnn2d {
 namespace {
 
+using test::meanCost;
+using test::room;
+
 const std::filesystem::path kModel =
     std::filesystem::path(SNGNN2D_SOURCE_DIR) / "models" / "sngnn2d.model";
-
-Scene room() {
-  Scene s;
-  s.room = {{-3.5, -3.5}, {4.0, -3.5}, {4.0, 3.5}, {-3.5, 3.5}};
-  return s;
-}
 
 // A walker 2 m ahead on the left crossing towards the right at 1 m/s, and a standing pair.
 Scene walkerScene() {
@@ -34,19 +32,6 @@ EngineOptions rolloutOptions() {
   EngineOptions o;
   o.rollout = PredictionOptions{};
   return o;
-}
-
-double meanCost(const MapF& acceptability, double x, double y, double radius) {
-  double sum = 0.0;
-  int n = 0;
-  for (int r = 0; r < kMapSize; ++r) {
-    for (int c = 0; c < kMapSize; ++c) {
-      if ((cellCentre({r, c}) - Point2(x, y)).norm() > radius) continue;
-      sum += 1.0 - acceptability(r, c);
-      ++n;
-    }
-  }
-  return sum / n;
 }
 
 TEST(Rollout, RefusesUnusableOptionsAndVelocityAwareModels) {
