@@ -299,6 +299,18 @@ void checkCounts(const char* where, int episodes, int jobs, int plots) {
   check::that(plots >= 0, where, "plots", plots, "must be >= 0");
 }
 
+/// The note after settingsText when a walker scenario is run: its rooms are not the ones
+/// settingsText describes.
+std::string walkerScenarioNote(const std::vector<std::string>& scenarios) {
+  for (const std::string& name : scenarios) {
+    if (scenarioSpec(name).layout != ScenarioLayout::Room) {
+      return "The walker scenarios (headon, crossing, overtake) lay out their own corridors and "
+             "rooms, one walker and no objects (docs/navigation.md, \"Walker scenarios\").\n";
+    }
+  }
+  return "";
+}
+
 /// runBatch with the run's progress callbacks.
 std::vector<EpisodeResult> runOneBatch(const std::string& scenario, int episodes,
                                        std::uint64_t seed, int jobs, const WorldOptions& world,
@@ -341,7 +353,7 @@ RunOutput runSummary(const SummarySpec& spec, const SocialCostSource& method,
   if (!spec.command.empty()) md << "Command: `" << spec.command << "`\n\n";
   for (const std::string& note : spec.notes) md << note << "\n\n";
   md << markdownTable({summarize(output.episodes)}) << "\n";
-  md << settingsText(options, spec.world) << "\n";
+  md << settingsText(options, spec.world) << walkerScenarioNote({spec.scenario}) << "\n";
   md << "Episodes " << spec.seed << " to " << spec.seed + spec.episodes - 1 << " (seed S + k), "
      << std::fixed << std::setprecision(1) << seconds << " s wall time with " << spec.jobs
      << " job(s).\n";
@@ -399,7 +411,7 @@ RunOutput runReport(const ReportSpec& spec, const std::vector<const SocialCostSo
   md << "# Navigation evaluation\n\n";
   if (!spec.command.empty()) md << "Command: `" << spec.command << "`\n\n";
   for (const std::string& n : spec.notes) md << n << "\n\n";
-  md << settingsText(options, spec.world) << "\n";
+  md << settingsText(options, spec.world) << walkerScenarioNote(spec.scenarios) << "\n";
   md << "Episodes " << spec.seed << " to " << spec.seed + spec.episodes - 1
      << " of each scenario type, the same for every method. Wall time " << std::fixed
      << std::setprecision(0) << seconds << " s with " << spec.jobs << " job(s).\n\n";

@@ -110,6 +110,9 @@ TEST(NavsimCli, WalkerScenarioWithGmmVelWritesTheWalkerMetrics) {
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("| gmm-vel | S_headon | 2 |"), std::string::npos) << text;
   EXPECT_NE(text.find("TTC < 1 s (%)"), std::string::npos) << text;
+  EXPECT_NE(text.find("The walker scenarios (headon, crossing, overtake) lay out"),
+            std::string::npos)
+      << text;
   fs::remove_all(out);
 }
 
