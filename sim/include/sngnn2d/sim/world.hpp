@@ -150,16 +150,16 @@ struct WorldOptions {
   double overtake_speed_min_mps = 0.3;     ///< overtake: walker's desired speed [m/s], below
   double overtake_speed_max_mps = 0.4;     ///<   the robot's 0.5 m/s so that it can pass
   double crossing_path_min_m = 4.0;        ///< crossing: robot start-goal distance [m]
-  double crossing_path_max_m = 6.0;        ///<
+  double crossing_path_max_m = 6.0;        ///<   (uniform between the two)
   double crossing_speed_max_mps = 1.0;     ///< crossing: walker speed from walker_speed_min_mps
   double crossing_timing_jitter_s = 1.0;   ///< crossing: +- on the walker's arrival time [s]
   double robot_nominal_speed_mps = 0.5;    ///< RobotLimits::max_speed_mps, for the timing
   double robot_nominal_accel_mps2 = 0.5;   ///< RobotLimits::max_accel_mps2, for the timing
-  double lateral_jitter_m = 0.2;           ///< +- on the lines' lateral positions [m]
+  double lateral_jitter_m = 0.2;           ///< corridors: +- on the lines' ends across [m]
   double robot_yaw_jitter_rad = 0.3;       ///< +- on the robot's initial heading to its goal
   double standing_path_clearance_m = 1.0;  ///< standing people from every start-goal line [m]
   /// crossing: a walker starting from rest lags about v0 * tau behind v0 t (the social force's
-  /// relaxation time tau, 0.5 s), so it starts this much time's walk further away [s].
+  /// relaxation time tau, 0.5 s), so it starts this much time's walk closer: v0 (t - lag) [s].
   double walker_start_lag_s = 0.5;
 
   /// @throws ConfigError naming the field and value.
