@@ -1,7 +1,8 @@
 // `sngnn2d navsim` and `sngnn2d navsim-report`: the navigation evaluation (docs/navigation.md).
 // Flag handling around sim::runSummary and sim::runReport (sim/report.hpp).
 //
-//   sngnn2d navsim --method sngnn2d|gmm|gmm-vel|plain --scenario A|B|C|headon|crossing|overtake
+//   sngnn2d navsim --method sngnn2d|sngnn2d-dynamic|sngnn2d-rollout|gmm|gmm-vel|plain
+//                  --scenario A|B|C|headon|crossing|overtake
 //                  --episodes N --seed S --out DIR
 //                  [--model FILE] [--via-dds [--dds-domain D]] [--jobs J] [--plots K]
 //                  [--social-weight W] [--rate HZ] [--timeout S]
@@ -10,13 +11,15 @@
 //     builds with the component: SNGNN2D_NAVSIM_DDS) takes the maps from the DDS component over
 //     loopback instead of the engine in process (dds_cost_source.hpp).
 //
-//   sngnn2d navsim-report --out DIR [--episodes N] [--seed S] [--model FILE] [--jobs J]
-//                         [--plots K] [--methods LIST] [--scenarios LIST]
+//   sngnn2d navsim-report --out DIR [--episodes N] [--seed S] [--model FILE]
+//                         [--dynamic-model FILE] [--jobs J] [--plots K] [--methods LIST]
+//                         [--scenarios LIST]
 //     the full protocol: every method on S_A, S_B, S_C and the walker scenarios (headon,
 //     crossing, overtake) with the same seeds; writes
 //     DIR/episodes.json, DIR/report.md (tables, paired comparisons, plots) and DIR/plots/*.png.
-//     sngnn2d runs only with --model or when models/sngnn2d.model exists; otherwise it is skipped
-//     and the report says so.
+//     sngnn2d and sngnn2d-rollout run only with --model or when models/sngnn2d.model exists,
+//     sngnn2d-dynamic with --dynamic-model or models/sngnn2d-dynamic.model; otherwise they are
+//     skipped and the report says so.
 //
 // Exit status (sngnn2d/base/exit_codes.hpp, also in --help): 0 done; 1 an episode failed; 2
 // unusable options; 3 the model file unusable; 4 a failure while running (DDS, writing outputs).
@@ -47,6 +50,16 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr const char* kDefaultModel = "models/sngnn2d.model";
+constexpr const char* kDefaultDynamicModel = "models/sngnn2d-dynamic.model";
+
+/// The learned methods and which model file each runs: sngnn2d and sngnn2d-rollout the (static)
+/// --model, sngnn2d-dynamic the velocity-aware one.
+bool usesDynamicModel(const std::string& method) {
+  return method == "sngnn2d-dynamic";
+}
+bool isLearned(const std::string& method) {
+  return method == "sngnn2d" || method == "sngnn2d-rollout" || method == "sngnn2d-dynamic";
+}
 constexpr const char* kExitText =
     "Exit status: 0 done; 1 an episode failed (the run stops at the first failed episode); "
     "2 unusable options (values, a missing model, --via-dds where it cannot run); 3 the model "
@@ -73,6 +86,7 @@ struct NavsimArgs : CommonArgs {
 };
 
 struct ReportArgs : CommonArgs {
+  std::string dynamic_model;
   std::vector<std::string> methods = sim::methodNames();
   std::vector<std::string> scenarios = sim::scenarioNames();
 };
@@ -167,15 +181,16 @@ int runNavsim(const NavsimArgs& args, const std::vector<std::string>& argv_parts
   spec.plots = args.plots;
   spec.command = commandLine(argv_parts);
   std::shared_ptr<const Engine> engine;
-  if (args.method == "sngnn2d") {
+  if (isLearned(args.method)) {
     std::string path = args.model;
+    const char* fallback = usesDynamicModel(args.method) ? kDefaultDynamicModel : kDefaultModel;
     if (path.empty()) {
-      if (!fs::exists(kDefaultModel)) {
-        std::cerr << who << ": --method sngnn2d needs --model FILE (no " << kDefaultModel
+      if (!fs::exists(fallback)) {
+        std::cerr << who << ": --method " << args.method << " needs --model FILE (no " << fallback
                   << " here)\n";
         return kExitUsage;
       }
-      path = kDefaultModel;
+      path = fallback;
     }
     engine = loadEngine(path, who);
     if (!engine) return kExitModelError;
@@ -198,7 +213,7 @@ int runNavsim(const NavsimArgs& args, const std::vector<std::string>& argv_parts
       method = makeDdsCostSource(engine, args.dds_domain);
     }
 #endif
-    if (!method) method = sim::makeMethod(args.method, engine);
+    if (!method) method = sim::makeMethod(args.method, engine, engine);
   } catch (const std::exception& e) {
     std::cerr << who << ": " << (args.via_dds ? "--via-dds: " : "") << e.what() << "\n";
     return args.via_dds ? kExitRuntimeError : kExitUsage;
@@ -228,7 +243,7 @@ int runReport(const ReportArgs& args, const std::vector<std::string>& argv_parts
   for (const std::string& name : args.methods) {
     if (std::find(known.begin(), known.end(), name) == known.end()) {
       std::cerr << who << ": --methods: unknown method '" << name
-                << "' (plain, gmm, gmm-vel, sngnn2d)\n";
+                << "' (plain, gmm, gmm-vel, sngnn2d, sngnn2d-dynamic, sngnn2d-rollout)\n";
       return kExitUsage;
     }
   }
@@ -239,33 +254,51 @@ int runReport(const ReportArgs& args, const std::vector<std::string>& argv_parts
   spec.jobs = args.jobs;
   spec.plots = args.plots;
   spec.command = commandLine(argv_parts);
-  std::shared_ptr<const Engine> engine;
-  bool skip_sngnn2d = false;
-  if (std::find(args.methods.begin(), args.methods.end(), "sngnn2d") != args.methods.end()) {
-    std::string path = args.model;
-    if (path.empty() && fs::exists(kDefaultModel)) path = kDefaultModel;
+  // Each learned method runs when its model is given or present in the working folder, and is
+  // skipped with a note otherwise.
+  const auto wanted = [&](auto&& pred) {
+    return std::any_of(args.methods.begin(), args.methods.end(), pred);
+  };
+  const auto loadFor = [&](const std::string& given, const char* fallback,
+                           const std::string& methods, std::shared_ptr<const Engine>& engine) {
+    std::string path = given;
+    if (path.empty() && fs::exists(fallback)) path = fallback;
     if (path.empty()) {
-      spec.notes.push_back("sngnn2d was skipped: no --model given and no " +
-                           std::string(kDefaultModel) + " in the working folder.");
+      spec.notes.push_back(methods + " skipped: no model given and no " + std::string(fallback) +
+                           " in the working folder.");
       std::cerr << who << ": " << spec.notes.back() << "\n";
-      skip_sngnn2d = true;
-    } else {
-      engine = loadEngine(path, who);
-      if (!engine) return kExitModelError;
-      if (!engine->header().trained) {
-        spec.notes.push_back("**The sngnn2d model " + path +
-                             " is UNTRAINED (random weights): its numbers say nothing about "
-                             "SNGNN-2D.**");
-        std::cerr << who << ": " << spec.notes.back() << "\n";
-      }
+      return true;
     }
+    engine = loadEngine(path, who);
+    if (!engine) return false;
+    if (!engine->header().trained) {
+      spec.notes.push_back("**The model " + path +
+                           " is UNTRAINED (random weights): its numbers say nothing about "
+                           "SNGNN-2D.**");
+      std::cerr << who << ": " << spec.notes.back() << "\n";
+    }
+    return true;
+  };
+  std::shared_ptr<const Engine> engine, dynamic_engine;
+  if (wanted([](const std::string& m) { return isLearned(m) && !usesDynamicModel(m); }) &&
+      !loadFor(args.model, kDefaultModel, "sngnn2d and sngnn2d-rollout were", engine)) {
+    return kExitModelError;
+  }
+  if (wanted([](const std::string& m) { return usesDynamicModel(m); }) &&
+      !loadFor(args.dynamic_model, kDefaultDynamicModel, "sngnn2d-dynamic was", dynamic_engine)) {
+    return kExitModelError;
   }
   std::vector<std::unique_ptr<sim::SocialCostSource>> methods;
   std::vector<const sim::SocialCostSource*> order;
-  for (const std::string& name : args.methods) {
-    if (name == "sngnn2d" && skip_sngnn2d) continue;
-    methods.push_back(sim::makeMethod(name, engine));  // names and engine checked above
-    order.push_back(methods.back().get());
+  try {
+    for (const std::string& name : args.methods) {
+      if (isLearned(name) && !(usesDynamicModel(name) ? dynamic_engine : engine)) continue;
+      methods.push_back(sim::makeMethod(name, engine, dynamic_engine));
+      order.push_back(methods.back().get());
+    }
+  } catch (const ConfigError& e) {  // a model of the wrong schema for its method
+    std::cerr << who << ": " << e.what() << "\n";
+    return kExitModelError;
   }
   sim::RunProgress progress;
   progress.batch = [who](const std::string& method, const std::string& scenario, int episodes) {
@@ -332,8 +365,11 @@ void registerNavsim(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "navsim", "Run navigation episodes of one method on one scenario type in the 2D simulator");
   cmd->add_option("--method", args->method,
-                  "sngnn2d, gmm (Gaussian proxemics), gmm-vel (the Gaussian stretched along a "
-                  "walker's velocity, as the ROS social layers do) or plain (walls only)")
+                  "sngnn2d (--model, static or velocity-aware), sngnn2d-dynamic (a velocity-aware "
+                  "--model, default models/sngnn2d-dynamic.model), sngnn2d-rollout (the rollout "
+                  "of a static --model), gmm (Gaussian proxemics), gmm-vel (the Gaussian "
+                  "stretched along a walker's velocity, as the ROS social layers do) or plain "
+                  "(walls only)")
       ->required()
       ->check(CLI::IsMember(sim::methodNames()));
   cmd->add_option("--scenario", args->scenario,
@@ -370,6 +406,9 @@ void registerNavsimReport(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   addCommon(cmd, *args, 2);
+  cmd->add_option("--dynamic-model", args->dynamic_model,
+                  std::string("Velocity-aware model of sngnn2d-dynamic (default ") +
+                      kDefaultDynamicModel + " if present)");
   cmd->add_option("--methods", args->methods, "Methods to run, comma-separated")
       ->delimiter(',')
       ->capture_default_str();

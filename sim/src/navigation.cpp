@@ -50,14 +50,15 @@ class GmmVelMethod final : public SocialCostSource {
 
 class Sngnn2dMethod final : public SocialCostSource {
  public:
-  explicit Sngnn2dMethod(std::shared_ptr<const Engine> engine) : engine_(std::move(engine)) {
+  Sngnn2dMethod(std::shared_ptr<const Engine> engine, std::string name)
+      : engine_(std::move(engine)), name_(std::move(name)) {
     if (!engine_) throw ConfigError("makeSngnn2dMethod: engine is null");
     if (engine_->header().kind != ModelKind::Map2D) {
       throw ConfigError("makeSngnn2dMethod: the model is a " + toString(engine_->header().kind) +
                         " model; navigation needs a 2d model");
     }
   }
-  std::string name() const override { return "sngnn2d"; }
+  std::string name() const override { return name_; }
   bool socialCost(const Scene& scene, MapF& cost) const override {
     engine_->infer(scene, cost);
     cost = (1.0F - cost.array()).matrix();  // docs/conventions.md: cost = 1 - acceptability
@@ -66,6 +67,7 @@ class Sngnn2dMethod final : public SocialCostSource {
 
  private:
   std::shared_ptr<const Engine> engine_;
+  std::string name_;
 };
 
 double msSince(std::chrono::steady_clock::time_point t0) {
@@ -83,26 +85,59 @@ std::unique_ptr<SocialCostSource> makeGmmMethod(const GmmParams& params) {
 std::unique_ptr<SocialCostSource> makeGmmVelMethod(const GmmVelParams& params) {
   return std::make_unique<GmmVelMethod>(params);
 }
-std::unique_ptr<SocialCostSource> makeSngnn2dMethod(std::shared_ptr<const Engine> engine) {
-  return std::make_unique<Sngnn2dMethod>(std::move(engine));
+std::unique_ptr<SocialCostSource> makeSngnn2dMethod(std::shared_ptr<const Engine> engine,
+                                                    std::string name) {
+  return std::make_unique<Sngnn2dMethod>(std::move(engine), std::move(name));
+}
+
+std::unique_ptr<SocialCostSource> makeSngnn2dRolloutMethod(
+    const std::shared_ptr<const Engine>& engine, const PredictionOptions& prediction) {
+  if (!engine) throw ConfigError("makeSngnn2dRolloutMethod: engine is null");
+  EngineOptions options = engine->options();
+  options.rollout = prediction;
+  try {  // the engine refuses a 1d or velocity-aware model, with the reason
+    return makeSngnn2dMethod(std::make_shared<const Engine>(engine->model(), std::move(options)),
+                             "sngnn2d-rollout");
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string("makeSngnn2dRolloutMethod: ") + e.what());
+  }
 }
 
 const std::vector<std::string>& methodNames() {
-  static const std::vector<std::string> names = {"plain", "gmm", "gmm-vel", "sngnn2d"};
+  static const std::vector<std::string> names = {
+      "plain", "gmm", "gmm-vel", "sngnn2d", "sngnn2d-dynamic", "sngnn2d-rollout"};
   return names;
 }
 
 std::unique_ptr<SocialCostSource> makeMethod(std::string_view name,
-                                             std::shared_ptr<const Engine> engine) {
+                                             std::shared_ptr<const Engine> engine,
+                                             std::shared_ptr<const Engine> dynamic_engine) {
   if (name == "plain") return makePlainMethod();
   if (name == "gmm") return makeGmmMethod();
   if (name == "gmm-vel") return makeGmmVelMethod();
-  if (name == "sngnn2d") {
-    if (!engine) throw ConfigError("makeMethod: method 'sngnn2d' needs an engine (a 2d model)");
-    return makeSngnn2dMethod(std::move(engine));
+  if (name == "sngnn2d" || name == "sngnn2d-rollout") {
+    if (!engine) {
+      throw ConfigError("makeMethod: method '" + std::string(name) +
+                        "' needs an engine (a 2d model)");
+    }
+    return name == "sngnn2d" ? makeSngnn2dMethod(std::move(engine))
+                             : makeSngnn2dRolloutMethod(engine);
+  }
+  if (name == "sngnn2d-dynamic") {
+    if (!dynamic_engine) {
+      throw ConfigError(
+          "makeMethod: method 'sngnn2d-dynamic' needs an engine with a velocity-aware 2d model");
+    }
+    if (dynamic_engine->header().graph_schema != static_cast<int>(GraphSchema::Dynamic)) {
+      throw ConfigError("makeMethod: method 'sngnn2d-dynamic' needs a model of graph schema " +
+                        describeGraphSchema(static_cast<int>(GraphSchema::Dynamic)) + "; model '" +
+                        dynamic_engine->header().name + "' reads schema " +
+                        describeGraphSchema(dynamic_engine->header().graph_schema));
+    }
+    return makeSngnn2dMethod(std::move(dynamic_engine), "sngnn2d-dynamic");
   }
   throw ConfigError("makeMethod: method = '" + std::string(name) +
-                    "' must be plain, gmm, gmm-vel or sngnn2d");
+                    "' must be plain, gmm, gmm-vel, sngnn2d, sngnn2d-dynamic or sngnn2d-rollout");
 }
 
 std::shared_ptr<const Engine> loadNavigationEngine(const std::filesystem::path& model,

@@ -419,9 +419,16 @@ RunOutput runReport(const ReportSpec& spec, const std::vector<const SocialCostSo
     md << "## " << method->name() << "\n\n" << markdownTable(summaries[method->name()]) << "\n";
   }
   const auto have = [&](const std::string& m) { return by_method.count(m) > 0; };
-  const std::pair<const char*, const char*> pairs[] = {{"sngnn2d", "gmm"},   {"sngnn2d", "gmm-vel"},
-                                                       {"sngnn2d", "plain"}, {"gmm-vel", "gmm"},
-                                                       {"gmm-vel", "plain"}, {"gmm", "plain"}};
+  // The velocity-aware methods against the static model first: issue 14's success criterion.
+  const std::pair<const char*, const char*> pairs[] = {{"sngnn2d-dynamic", "sngnn2d"},
+                                                       {"sngnn2d-rollout", "sngnn2d"},
+                                                       {"sngnn2d-dynamic", "gmm-vel"},
+                                                       {"sngnn2d", "gmm"},
+                                                       {"sngnn2d", "gmm-vel"},
+                                                       {"sngnn2d", "plain"},
+                                                       {"gmm-vel", "gmm"},
+                                                       {"gmm-vel", "plain"},
+                                                       {"gmm", "plain"}};
   bool any_pair = false;
   for (const auto& [a, b] : pairs) {
     if (!have(a) || !have(b)) continue;

@@ -174,3 +174,45 @@ TEST(Navigation, HeadOnWalkerBringsTheRobotOnACollisionCourse) {
   EXPECT_GT(r.metrics.ttc_lt2, 0.0);
   EXPECT_GT(r.metrics.si_p_walking, 0.0);
 }
+
+TEST(Navigation, LearnedMethodsTakeTheModelOfTheirKind) {
+  const auto static_engine = randomEngine();
+  sngnn2d::ArchitectureOptions arch;
+  arch.schema = sngnn2d::GraphSchema::Dynamic;
+  const auto dynamic_engine =
+      std::make_shared<const sngnn2d::Engine>(sngnn2d::initRandomModel(arch, 2025));
+  EXPECT_EQ(sim::makeMethod("sngnn2d", static_engine)->name(), "sngnn2d");
+  EXPECT_EQ(sim::makeMethod("sngnn2d", dynamic_engine)->name(), "sngnn2d");  // any 2d model
+  EXPECT_EQ(sim::makeMethod("sngnn2d-rollout", static_engine)->name(), "sngnn2d-rollout");
+  EXPECT_EQ(sim::makeMethod("sngnn2d-dynamic", nullptr, dynamic_engine)->name(), "sngnn2d-dynamic");
+  const auto refused = [](auto&& make, const std::string& what) {
+    try {
+      make();
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const sngnn2d::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  refused([&] { sim::makeMethod("sngnn2d-rollout", dynamic_engine); }, "schema");
+  refused([&] { sim::makeMethod("sngnn2d-dynamic", nullptr, static_engine); }, "schema");
+  refused([&] { sim::makeMethod("sngnn2d-dynamic", static_engine); }, "velocity-aware");
+  refused([&] { sim::makeMethod("sngnn2d-rollout"); }, "needs an engine");
+}
+
+TEST(Navigation, RolloutMethodIsTheEnginesRollout) {
+  // The method's map of a scene with a walker is 1 - the rollout engine's map of that scene.
+  const auto engine = randomEngine();
+  sngnn2d::Scene s;
+  s.room = {{-3, -3}, {4, -3}, {4, 3}, {-3, 3}};
+  s.humans = {{1, 2.0, 1.0, -M_PI / 2, 0.0, -1.0}};
+  sngnn2d::EngineOptions o;
+  o.rollout = sngnn2d::PredictionOptions{};
+  const sngnn2d::Engine rollout(engine->model(), o);
+  sngnn2d::MapF cost;
+  ASSERT_TRUE(sim::makeMethod("sngnn2d-rollout", engine)->socialCost(s, cost));
+  const sngnn2d::MapF expected = (1.0F - rollout.infer(s).array()).matrix();
+  EXPECT_EQ((cost - expected).cwiseAbs().maxCoeff(), 0.0F);
+  sngnn2d::MapF plain;
+  sim::makeMethod("sngnn2d", engine)->socialCost(s, plain);
+  EXPECT_GT((cost - plain).cwiseAbs().maxCoeff(), 1e-4F) << "the walker's future is missing";
+}

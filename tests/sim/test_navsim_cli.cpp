@@ -187,6 +187,33 @@ TEST(NavsimCli, ReportSmoke) {
   fs::remove_all(out);
 }
 
+TEST(NavsimCli, ReportRunsTheVelocityAwareMethodsAndPairsThemWithTheStaticModel) {
+  const fs::path dir = freshDir("dynamic");
+  const fs::path models = fs::path(SNGNN2D_SOURCE_DIR) / "models";
+  if (!fs::exists(models / "sngnn2d.model") || !fs::exists(models / "sngnn2d-dynamic.model")) {
+    GTEST_SKIP() << "the shipped models are not in " << models;
+  }
+  ASSERT_EQ(run("navsim-report --episodes 1 --seed 1 --methods sngnn2d,sngnn2d-dynamic,"
+                "sngnn2d-rollout --scenarios crossing --plots 0 --model " +
+                (models / "sngnn2d.model").string() + " --dynamic-model " +
+                (models / "sngnn2d-dynamic.model").string() + " --out " + dir.string()),
+            0);
+  const auto episodes = readJson(dir / "episodes.json");
+  ASSERT_EQ(episodes.size(), 3u);
+  EXPECT_EQ(episodes[1].at("method"), "sngnn2d-dynamic");
+  EXPECT_EQ(episodes[2].at("method"), "sngnn2d-rollout");
+  std::ifstream md(dir / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Paired: sngnn2d-dynamic minus sngnn2d"), std::string::npos) << text;
+  EXPECT_NE(text.find("Paired: sngnn2d-rollout minus sngnn2d"), std::string::npos) << text;
+  // The static model for the velocity-aware method is refused as an unusable model.
+  EXPECT_EQ(
+      run("navsim-report --episodes 1 --methods sngnn2d-dynamic --scenarios A --dynamic-model " +
+          (models / "sngnn2d.model").string() + " --out " + (dir / "refused").string()),
+      3);
+  fs::remove_all(dir);
+}
+
 #ifdef SNGNN2D_NAVSIM_DDS
 TEST(NavsimCli, ViaDdsGivesTheInProcessResults) {
   // The same episodes with the maps computed in process and by the component over loopback DDS.

@@ -50,20 +50,31 @@ std::unique_ptr<SocialCostSource> makePlainMethod();
 std::unique_ptr<SocialCostSource> makeGmmMethod(const GmmParams& params = {});
 /// The velocity-stretched Gaussian of the ROS social layers (gmm.hpp, gmmVelCostMap).
 std::unique_ptr<SocialCostSource> makeGmmVelMethod(const GmmVelParams& params = {});
-/// SNGNN-2D: cost = 1 - engine.infer(scene). The engine must hold a 2d model.
+/// SNGNN-2D: cost = 1 - engine.infer(scene), reported as `name`. The engine must hold a 2d model
+/// (static or velocity-aware: the engine builds the graph its model reads).
 /// @throws ConfigError when the engine is null or its model is not a 2d model.
-std::unique_ptr<SocialCostSource> makeSngnn2dMethod(std::shared_ptr<const Engine> engine);
+std::unique_ptr<SocialCostSource> makeSngnn2dMethod(std::shared_ptr<const Engine> engine,
+                                                    std::string name = "sngnn2d");
+/// "sngnn2d-rollout": the rollout baseline of a static SNGNN-2D (EngineOptions::rollout,
+/// docs/dynamics.md): the model of `engine` (copied into an engine of its own, same limits) run
+/// on the people's constant-velocity futures and combined with the teacher's rule.
+/// @throws ConfigError when the engine is null or its model is not a static-schema 2d model.
+std::unique_ptr<SocialCostSource> makeSngnn2dRolloutMethod(
+    const std::shared_ptr<const Engine>& engine, const PredictionOptions& prediction = {});
 
 /// The names makeMethod accepts, in the order the report runs them: "plain", "gmm", "gmm-vel",
-/// "sngnn2d".
+/// "sngnn2d", "sngnn2d-dynamic", "sngnn2d-rollout".
 const std::vector<std::string>& methodNames();
 
 /// The method called `name`: "plain", "gmm" (default GmmParams), "gmm-vel" (default
-/// GmmVelParams) or "sngnn2d" (needs `engine`; the others ignore it).
-/// @throws ConfigError for another name, or for "sngnn2d" with a null engine or a model that is
-///         not a 2d model; the message names the function and the value.
-std::unique_ptr<SocialCostSource> makeMethod(std::string_view name,
-                                             std::shared_ptr<const Engine> engine = nullptr);
+/// GmmVelParams), "sngnn2d" (the 2d model of `engine`, static or velocity-aware),
+/// "sngnn2d-rollout" (the rollout of `engine`'s static model) or "sngnn2d-dynamic" (the
+/// velocity-aware model of `dynamic_engine`). Methods ignore the engines they do not use.
+/// @throws ConfigError for another name, for a learned method whose engine is null or holds a
+///         model of the wrong kind or graph schema; the message names the function and the value.
+std::unique_ptr<SocialCostSource> makeMethod(
+    std::string_view name, std::shared_ptr<const Engine> engine = nullptr,
+    std::shared_ptr<const Engine> dynamic_engine = nullptr);
 
 /// The engine of the sngnn2d method from a model file (`options.log` receives the engine's
 /// warnings).

@@ -145,7 +145,8 @@ struct ReportSpec {
 /// Runs every method (in the given order) on every scenario type with the same seeds and writes
 /// `out`/episodes.json (every episode, method by method, scenario by scenario), `out`/report.md
 /// (command, notes, settingsText, seeds and wall time, a table per method, the paired comparisons
-/// sngnn2d - gmm, sngnn2d - gmm-vel, sngnn2d - plain, gmm-vel - gmm, gmm-vel - plain, gmm - plain
+/// sngnn2d-dynamic - sngnn2d, sngnn2d-rollout - sngnn2d, sngnn2d-dynamic - gmm-vel, sngnn2d - gmm,
+/// sngnn2d - gmm-vel, sngnn2d - plain, gmm-vel - gmm, gmm-vel - plain, gmm - plain
 /// of the methods present, the plots) and
 /// `out`/plots/S<X>_seed<S+k>.png. `methods` may be empty (the report then has no tables).
 /// @throws ConfigError for an unusable spec, an unknown scenario, a null method or unusable
