@@ -21,4 +21,5 @@ sngnn2d_add_library(NAME sim
   src/navigation.cpp
   src/report.cpp
   src/plot.cpp
+  src/snapshots.cpp
 )

@@ -10,7 +10,7 @@ target_sources(sngnn2d PRIVATE cmd_generate.cpp cmd_bootstrap.cpp cmd_train.cpp
 target_link_libraries(sngnn2d PRIVATE sngnn2d::training nlohmann_json::nlohmann_json)
 target_compile_definitions(sngnn2d PRIVATE SNGNN2D_HAVE_TRAINING)
 if(TARGET sngnn2d_sim)
-  target_sources(sngnn2d PRIVATE cmd_navsim.cpp)
+  target_sources(sngnn2d PRIVATE cmd_navsim.cpp cmd_sim_snapshots.cpp)
   target_link_libraries(sngnn2d PRIVATE sngnn2d::sim)
   target_compile_definitions(sngnn2d PRIVATE SNGNN2D_HAVE_SIM)
   # navsim --via-dds: the maps come from the DDS component over loopback.

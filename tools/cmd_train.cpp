@@ -142,6 +142,8 @@ void registerTrain(CLI::App& app, int& exit_code) {
   CLI::App* c2 = app.add_subcommand(
       "train-2d", std::string("Train SNGNN-2D on a bootstrapped map set.") + kExitHelp);
   c2->add_option("--train", a2->job.train, "Bootstrap folder (training)")->required();
+  c2->add_option("--extra-train", a2->job.extra_train,
+                 "More bootstrap folders appended to --train (repeatable)");
   c2->add_option("--dev", a2->job.dev, "Bootstrap folder (dev)")->required();
   c2->add_flag("--mirror", a2->mirror_maps,
                "Add each training sample's left-right mirror (scene, velocities and map)");

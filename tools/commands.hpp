@@ -22,6 +22,7 @@ void registerEval(CLI::App& app, int& exit_code);
 #ifdef SNGNN2D_HAVE_SIM
 void registerNavsim(CLI::App& app, int& exit_code);
 void registerNavsimReport(CLI::App& app, int& exit_code);
+void registerSimSnapshots(CLI::App& app, int& exit_code);
 #endif
 
 }  // namespace sngnn2d::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
 #ifdef SNGNN2D_HAVE_SIM
   sngnn2d::cli::registerNavsim(app, exit_code);
   sngnn2d::cli::registerNavsimReport(app, exit_code);
+  sngnn2d::cli::registerSimSnapshots(app, exit_code);
 #endif
   try {
     app.parse(argc, argv);

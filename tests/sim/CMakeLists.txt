@@ -6,6 +6,7 @@ sngnn2d_add_test(test_gmm SOURCES test_gmm.cpp LIBS sngnn2d::sim)
 sngnn2d_add_test(test_sim_world SOURCES test_world.cpp LIBS sngnn2d::sim)
 sngnn2d_add_test(test_navigation SOURCES test_navigation.cpp LIBS sngnn2d::sim)
 sngnn2d_add_test(test_sim_report SOURCES test_report.cpp LIBS sngnn2d::sim)
+sngnn2d_add_test(test_sim_snapshots SOURCES test_snapshots.cpp LIBS sngnn2d::sim)
 
 # The command line as scripts call it, the real `sngnn2d` binary run as a process: a few
 # episodes, well under a minute (CI smoke test).

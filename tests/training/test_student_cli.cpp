@@ -1,7 +1,7 @@
 // The dynamic student's commands as scripts/train-all.sh runs them (step 7), through the real
-// binary on a few scenes: train-2d --graph-schema dynamic --mirror --init <static model>, then
-// graph --model, infer and eval on the result; and the refusals of a model that does not fit
-// its schema.
+// binary on a few scenes: train-2d --graph-schema dynamic --mirror --extra-train --init <static
+// model>, then graph --model, infer and eval on the result; and the refusals of a model that does
+// not fit its schema.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -44,14 +44,14 @@ TEST(StudentCli, TrainsADynamicModelFromTheStaticOneAndEveryCommandTakesIt) {
       0)
       << slurp(dir / "log");
   const fs::path out = dir / "run";
-  ASSERT_EQ(runTool("train-2d --train " + bs + " --dev " + bs + " --out " + out.string() +
-                        " --graph-schema dynamic --mirror --init " + kModels +
+  ASSERT_EQ(runTool("train-2d --train " + bs + " --extra-train " + bs + " --dev " + bs + " --out " +
+                        out.string() + " --graph-schema dynamic --mirror --init " + kModels +
                         "sngnn2d.model --epochs 1 --batch 4 --threads 2",
                     dir / "train.log"),
             0)
       << slurp(dir / "train.log");
-  EXPECT_NE(slurp(dir / "train.log").find("12 training samples, 6 dev samples"), std::string::npos)
-      << "the 6 scenes and their mirrors: " << slurp(dir / "train.log");
+  EXPECT_NE(slurp(dir / "train.log").find("24 training samples, 6 dev samples"), std::string::npos)
+      << "the 6 scenes and their mirrors, twice (--extra-train): " << slurp(dir / "train.log");
   const std::string model = (out / "best.model").string();
   const sngnn2d::Model m = sngnn2d::loadModel(model);
   EXPECT_EQ(m.header.graph_schema, 2);

@@ -198,6 +198,10 @@ void TrainJob::validate() const {
   check::nonNegative(max_minutes, kWhere, "max_minutes");
   check::inRange(threads, 0, 256, kWhere, "threads");
   if (out_dir.empty()) throw ConfigError("TrainJob: out_dir is empty");
+  if (!extra_train.empty() && kind != ModelKind::Map2D) {
+    throw ConfigError("TrainJob: extra_train ('" + extra_train.front().string() +
+                      "') is for 2d jobs (bootstrap folders) only");
+  }
 }
 
 TrainData loadTrainData(const TrainJob& job) {
@@ -205,6 +209,15 @@ TrainData loadTrainData(const TrainJob& job) {
   TrainData d;
   if (job.kind == ModelKind::Map2D) {
     d.train = bootstrapDataset(job.train, job.limit, job.mirror_maps);
+    for (const std::filesystem::path& extra : job.extra_train) {
+      Dataset more = bootstrapDataset(extra, 0, job.mirror_maps);
+      if (more.size() == 0) {
+        throw ConfigError("loadTrainData: '" + extra.string() + "' holds no usable samples");
+      }
+      d.train.scenes.insert(d.train.scenes.end(), std::make_move_iterator(more.scenes.begin()),
+                            std::make_move_iterator(more.scenes.end()));
+      d.train.maps.insert(d.train.maps.end(), more.maps.begin(), more.maps.end());
+    }
     d.dev = bootstrapDataset(job.dev);
   } else {
     SocNav1Dataset train = socnavDataset(job.train, job.mirror, job.limit);
@@ -282,7 +295,9 @@ Model initialModel(const TrainJob& job) {
   }
   init.header.name = job.kind == ModelKind::Map2D ? "sngnn2d" : "sngnn1d";
   init.header.version = job.name() + "-seed-" + std::to_string(job.seed);
-  init.header.metadata["trained_on"] = job.train.string();
+  std::string trained_on = job.train.string();
+  for (const std::filesystem::path& extra : job.extra_train) trained_on += " + " + extra.string();
+  init.header.metadata["trained_on"] = trained_on;
   init.header.metadata["note"] = "";
   return init;
 }

@@ -71,7 +71,10 @@ double evaluateDataset(Trainer& trainer, const GraphBuilder& builder, const Data
 /// What a training run is: data, initial model, optimiser settings.
 struct TrainJob {
   ModelKind kind = ModelKind::Score1D;  ///< Score1D: SNGNN-1D; Map2D: SNGNN-2D
-  std::filesystem::path train;    ///< 1d: SocNav1 JSON lines with scores; 2d: a bootstrap folder
+  std::filesystem::path train;  ///< 1d: SocNav1 JSON lines with scores; 2d: a bootstrap folder
+  /// 2d only: more bootstrap folders whose samples are appended to train's (for example the
+  /// dynamic set plus the simulator snapshots of docs/dynamics.md); `limit` applies to train only.
+  std::vector<std::filesystem::path> extra_train;
   std::filesystem::path dev;      ///< the same kind of data, for early stopping
   std::filesystem::path out_dir;  ///< best.model, last.ckpt, log.jsonl (see fit())
   std::filesystem::path init;     ///< start from this model; empty: random weights (arch, seed)
@@ -97,7 +100,8 @@ struct TrainJob {
   /// "train-1d" or "train-2d": the progress prefix and the model version's stem.
   std::string name() const;
   /// @throws ConfigError naming the field (epochs, batch, patience >= 1; lr > 0; min_lr,
-  ///         weight_decay, max_grad_norm, max_minutes >= 0; threads in [0, 256]; out_dir set).
+  ///         weight_decay, max_grad_norm, max_minutes >= 0; threads in [0, 256]; out_dir set;
+  ///         extra_train only for a 2d job).
   void validate() const;
 };
 
