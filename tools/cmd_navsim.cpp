@@ -6,6 +6,7 @@
 //                  --episodes N --seed S --out DIR
 //                  [--model FILE] [--via-dds [--dds-domain D]] [--jobs J] [--plots K]
 //                  [--social-weight W] [--rate HZ] [--timeout S]
+//                  [--cost-mapping linear|power:P|floor:F|exp:K]
 //     writes DIR/episodes.json (one object per episode; episode k uses seed S + k), DIR/summary.md
 //     (the table) and DIR/plots/seed<S+k>.png for the first K episodes. --via-dds (sngnn2d only,
 //     builds with the component: SNGNN2D_NAVSIM_DDS) takes the maps from the DDS component over
@@ -13,7 +14,8 @@
 //
 //   sngnn2d navsim-report --out DIR [--episodes N] [--seed S] [--model FILE]
 //                         [--dynamic-model FILE] [--jobs J] [--plots K] [--methods LIST]
-//                         [--scenarios LIST]
+//                         [--scenarios LIST] [--cost-mapping M]
+//                         [--sweep-weights W1,W2,... [--sweep-scenario X] [--sweep-mappings LIST]]
 //     the full protocol: every method on S_A, S_B, S_C and the walker scenarios (headon,
 //     crossing, overtake) with the same seeds; writes
 //     DIR/episodes.json, DIR/report.md (tables, paired comparisons, plots) and DIR/plots/*.png.
@@ -76,6 +78,7 @@ struct CommonArgs {
   double social_weight = sim::NavOptions{}.social_weight;
   double rate_hz = sim::NavOptions{}.control_rate_hz;
   double timeout_s = sim::NavOptions{}.timeout_s;
+  std::string cost_mapping = "linear";
 };
 
 struct NavsimArgs : CommonArgs {
@@ -89,6 +92,9 @@ struct ReportArgs : CommonArgs {
   std::string dynamic_model;
   std::vector<std::string> methods = sim::methodNames();
   std::vector<std::string> scenarios = sim::scenarioNames();
+  std::vector<double> sweep_weights;
+  std::string sweep_scenario = "C";
+  std::vector<std::string> sweep_mappings{"linear"};
 };
 
 sim::NavOptions navOptions(const CommonArgs& a) {
@@ -96,6 +102,7 @@ sim::NavOptions navOptions(const CommonArgs& a) {
   o.social_weight = a.social_weight;
   o.control_rate_hz = a.rate_hz;
   o.timeout_s = a.timeout_s;
+  o.cost_mapping = sim::StepCostMapping::parse(a.cost_mapping);
   o.keep_trajectory = false;
   o.validate();
   return o;
@@ -254,6 +261,18 @@ int runReport(const ReportArgs& args, const std::vector<std::string>& argv_parts
   spec.jobs = args.jobs;
   spec.plots = args.plots;
   spec.command = commandLine(argv_parts);
+  try {
+    spec.sweep.weights = args.sweep_weights;
+    spec.sweep.scenario = args.sweep_scenario;
+    spec.sweep.mappings.clear();
+    for (const std::string& m : args.sweep_mappings) {
+      spec.sweep.mappings.push_back(sim::StepCostMapping::parse(m));
+    }
+    if (!spec.sweep.weights.empty()) (void)sim::scenarioSpec(spec.sweep.scenario);
+  } catch (const std::exception& e) {
+    std::cerr << who << ": " << e.what() << "\n";
+    return kExitUsage;
+  }
   // Each learned method runs when its model is given or present in the working folder, and is
   // skipped with a note otherwise.
   const auto wanted = [&](auto&& pred) {
@@ -339,6 +358,11 @@ void addCommon(CLI::App* cmd, CommonArgs& a, int default_plots) {
   cmd->add_option("--timeout", a.timeout_s, "Episode time limit [s]")
       ->check(CLI::Range(1.0, 3600.0))
       ->capture_default_str();
+  cmd->add_option("--cost-mapping", a.cost_mapping,
+                  "How social cost c becomes the step cost's c: linear (c), power:P (c^P), "
+                  "floor:F (max(0, (c - F) / (1 - F))) or exp:K ((exp(K c) - 1) / (exp(K) - 1)), "
+                  "the last two as the adapters' Nav2 mappings")
+      ->capture_default_str();
   cmd->footer(kExitText);
 }
 
@@ -413,6 +437,20 @@ void registerNavsimReport(CLI::App& app, int& exit_code) {
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--scenarios", args->scenarios, "Scenario types, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--sweep-weights", args->sweep_weights,
+                  "Social-weight sweep: run every method at these weights (comma-separated, e.g. "
+                  "0,1,2,4,8,16) on --sweep-scenario; adds the sweep tables, the Pareto view "
+                  "(sweep_<X>.png) and sweep.json")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--sweep-scenario", args->sweep_scenario, "Scenario type of the sweep")
+      ->check(CLI::IsMember(sim::scenarioNames()))
+      ->capture_default_str();
+  cmd->add_option("--sweep-mappings", args->sweep_mappings,
+                  "Step-cost mappings of the sweep, comma-separated (linear, power:P, floor:F, "
+                  "exp:K)")
       ->delimiter(',')
       ->capture_default_str();
   cmd->callback([args, cmd, &exit_code] { exit_code = runReport(*args, argvParts(cmd)); });

@@ -4,9 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <queue>
+#include <sstream>
 #include <string>
 
 #include "sngnn2d/base/check.hpp"
+#include "sngnn2d/errors.hpp"
 
 namespace sngnn2d::sim {
 namespace {
@@ -35,6 +37,78 @@ void checkValue(float v, int i, int j) {
 }
 
 }  // namespace
+
+void StepCostMapping::validate() const {
+  constexpr const char* kWhere = "StepCostMapping::validate";
+  switch (kind) {
+    case Kind::Linear:
+      return;
+    case Kind::Power:
+      check::that(std::isfinite(parameter) && parameter > 0.0 && parameter <= 20.0, kWhere, "power",
+                  parameter, "must be finite and in (0, 20]");
+      return;
+    case Kind::Floor:
+      check::that(std::isfinite(parameter) && parameter >= 0.0 && parameter < 1.0, kWhere, "floor",
+                  parameter, "must be finite and in [0, 1)");
+      return;
+    case Kind::Exponential:
+      check::that(std::isfinite(parameter) && parameter > 0.0 && parameter <= 50.0, kWhere,
+                  "exponential_k", parameter, "must be finite and in (0, 50]");
+      return;
+  }
+  check::that(false, kWhere, "kind", static_cast<int>(kind), "is not a known mapping");
+}
+
+double StepCostMapping::apply(double c) const {
+  if (std::isinf(c) && c > 0.0) return c;
+  if (kind == Kind::Linear) return c;
+  const double x = std::clamp(c, 0.0, 1.0);
+  switch (kind) {
+    case Kind::Power:
+      return std::pow(x, parameter);
+    case Kind::Floor:
+      return x < parameter ? 0.0 : (x - parameter) / (1.0 - parameter);
+    case Kind::Exponential:
+      return std::expm1(parameter * x) / std::expm1(parameter);
+    case Kind::Linear:
+      break;
+  }
+  return x;
+}
+
+std::string StepCostMapping::text() const {
+  if (kind == Kind::Linear) return "linear";
+  std::ostringstream s;
+  s << (kind == Kind::Power ? "power:" : kind == Kind::Floor ? "floor:" : "exp:") << parameter;
+  return s.str();
+}
+
+StepCostMapping StepCostMapping::parse(const std::string& text) {
+  StepCostMapping m;
+  if (text == "linear") return m;
+  const std::size_t colon = text.find(':');
+  const std::string kind = text.substr(0, colon);
+  if (colon == std::string::npos || colon + 1 >= text.size() ||
+      (kind != "power" && kind != "floor" && kind != "exp")) {
+    throw ConfigError("StepCostMapping::parse: '" + text +
+                      "' is not linear, power:P, floor:F or exp:K");
+  }
+  const std::string value = text.substr(colon + 1);
+  std::size_t used = 0;
+  double parameter = 0.0;
+  try {
+    parameter = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size()) {
+    throw ConfigError("StepCostMapping::parse: '" + text + "': '" + value + "' is not a number");
+  }
+  m.kind = kind == "power" ? Kind::Power : kind == "floor" ? Kind::Floor : Kind::Exponential;
+  m.parameter = parameter;
+  m.validate();
+  return m;
+}
 
 std::optional<GridPath> astar(const adapters::GridF& traversal, const Eigen::Vector2i& start,
                               const Eigen::Vector2i& goal, const AStarOptions& options) {

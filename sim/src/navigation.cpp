@@ -165,6 +165,7 @@ void NavOptions::validate() const {
                   planner_resolution_m <= 0.5,
               kWhere, "planner_resolution_m", planner_resolution_m, "must be in (0, 0.5]");
   check::nonNegative(inflation_margin_m, kWhere, "inflation_margin_m");
+  cost_mapping.validate();
 }
 
 EpisodeResult runEpisode(const World& world, const SocialCostSource& method,
@@ -245,6 +246,10 @@ EpisodeResult runEpisode(const World& world, const SocialCostSource& method,
           adapters::makePlannerGrid(social ? placed : zero, scene, pose, po);
       constexpr float kInf = std::numeric_limits<float>::infinity();
       grid.traversal = (object_mask.array() > 0.0F).select(kInf, grid.traversal.array()).matrix();
+      if (options.cost_mapping.kind != StepCostMapping::Kind::Linear) {
+        grid.traversal = grid.traversal.unaryExpr(
+            [&](float c) { return static_cast<float>(options.cost_mapping.apply(c)); });
+      }
       auto planned =
           planPath(grid.traversal, geometry, r.position, world.robot_goal, astar_options);
       plan_ms += msSince(t0);

@@ -2,9 +2,12 @@
 // +x to the right, +y up.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "sngnn2d/base/file_io.hpp"
@@ -18,6 +21,9 @@ cv::Scalar methodColour(const std::string& method, std::size_t k) {  // BGR
   if (method == "plain") return {110, 110, 110};
   if (method == "gmm") return {200, 110, 20};
   if (method == "sngnn2d") return {40, 40, 220};
+  if (method == "gmm-vel") return {0, 140, 200};
+  if (method == "sngnn2d-dynamic") return {0, 150, 0};
+  if (method == "sngnn2d-rollout") return {150, 0, 150};
   static const cv::Scalar palette[] = {{0, 150, 0}, {150, 0, 150}, {0, 140, 200}};
   return palette[k % 3];
 }
@@ -126,6 +132,120 @@ void writeTrajectoryPng(const World& world, const std::vector<const EpisodeResul
   std::vector<std::uint8_t> png;
   if (!cv::imencode(".png", img, png)) {
     throw FileError("writeTrajectoryPng: cannot encode the PNG of " + path.string());
+  }
+  writeFileAtomic(path, std::span<const std::uint8_t>(png));
+}
+
+void writeSweepPng(const std::vector<SweepPoint>& points, const std::vector<SweepPoint>& reference,
+                   const std::string& reference_name, const std::string& title,
+                   const std::filesystem::path& path) {
+  // Curves in first-seen order: (name, colour, points in weight order).
+  struct Curve {
+    std::string name;
+    cv::Scalar colour;
+    int thickness = 2;
+    std::vector<const SweepPoint*> pts;
+  };
+  std::vector<Curve> curves;
+  const auto add = [&curves](const std::vector<SweepPoint>& from, const std::string& label,
+                             bool thin) {
+    for (const SweepPoint& p : from) {
+      const std::string name = label.empty() ? p.method : label;
+      auto it = std::find_if(curves.begin(), curves.end(),
+                             [&name](const Curve& c) { return c.name == name; });
+      if (it == curves.end()) {
+        cv::Scalar colour = methodColour(p.method, curves.size());
+        if (thin) colour = (colour + cv::Scalar(255, 255, 255)) * 0.5;
+        curves.push_back({name, colour, thin ? 1 : 2, {}});
+        it = curves.end() - 1;
+      }
+      it->pts.push_back(&p);
+    }
+  };
+  add(reference, reference_name, true);
+  add(points, "", false);
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const Curve& c : curves) {
+    for (const SweepPoint* p : c.pts) {
+      const double x = p->summary.d_t.mean, y = p->summary.si_p.mean;
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+  }
+  if (!std::isfinite(x0)) x0 = 0.0, x1 = 1.0, y0 = 0.0, y1 = 1.0;
+  const double px_pad = std::max(0.05, 0.08 * (x1 - x0)), py_pad = std::max(0.5, 0.08 * (y1 - y0));
+  x0 -= px_pad, x1 += px_pad, y0 -= py_pad, y1 += py_pad;
+  const int w = 760, plot_h = 520, left = 70, right = 20, top = 40, bottom = 50;
+  const int legend = 22 * static_cast<int>(curves.size()) + 10;
+  const int h = plot_h + top + bottom + legend;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto px = [&](double x, double y) {
+    return cv::Point(
+        static_cast<int>(std::lround(left + (x - x0) / (x1 - x0) * (w - left - right))),
+        static_cast<int>(std::lround(top + (y1 - y) / (y1 - y0) * plot_h)));
+  };
+  cv::rectangle(img, cv::Point(left, top), cv::Point(w - right, top + plot_h), cv::Scalar(0, 0, 0),
+                1);
+  // Ticks: 0.1 / 0.2 / 0.5 m and 1 / 2 / 5 / 10 points, whichever gives 4 to 10 ticks.
+  const auto step = [](double span) {
+    for (double s : {0.05, 0.1, 0.2, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0}) {
+      if (span / s <= 10.0) return s;
+    }
+    return 50.0;
+  };
+  const double sx = step(x1 - x0), sy = step(y1 - y0);
+  char label[64];
+  for (double x = std::ceil(x0 / sx) * sx; x <= x1; x += sx) {
+    cv::line(img, px(x, y0), px(x, y1), cv::Scalar(235, 235, 235), 1);
+    std::snprintf(label, sizeof label, "%.2f", x);
+    cv::putText(img, label, px(x, y0) + cv::Point(-14, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  for (double y = std::ceil(y0 / sy) * sy; y <= y1; y += sy) {
+    cv::line(img, px(x0, y), px(x1, y), cv::Scalar(235, 235, 235), 1);
+    std::snprintf(label, sizeof label, "%.1f", y);
+    cv::putText(img, label, px(x0, y) + cv::Point(-45, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::rectangle(img, cv::Point(left, top), cv::Point(w - right, top + plot_h), cv::Scalar(0, 0, 0),
+                1);
+  cv::putText(img, title + ": si_p (%) against d_t (m), labels = w", cv::Point(left, 25),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "d_t (m)", cv::Point(w / 2 - 20, top + plot_h + 40), cv::FONT_HERSHEY_SIMPLEX,
+              0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  for (const Curve& c : curves) {
+    std::vector<cv::Point> line;
+    for (const SweepPoint* p : c.pts) {
+      const double x = p->summary.d_t.mean, y = p->summary.si_p.mean;
+      if (std::isfinite(x) && std::isfinite(y)) line.push_back(px(x, y));
+    }
+    if (line.size() >= 2) {
+      cv::polylines(img, std::vector<std::vector<cv::Point>>{line}, false, c.colour, c.thickness,
+                    cv::LINE_AA);
+    }
+    std::size_t k = 0;
+    for (const SweepPoint* p : c.pts) {
+      const double x = p->summary.d_t.mean, y = p->summary.si_p.mean;
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      cv::circle(img, line[k++], 4, c.colour, cv::FILLED, cv::LINE_AA);
+      std::snprintf(label, sizeof label, "%g", p->weight);
+      cv::putText(img, label, px(x, y) + cv::Point(5, -5), cv::FONT_HERSHEY_SIMPLEX, 0.4, c.colour,
+                  1, cv::LINE_AA);
+    }
+  }
+  int y = top + plot_h + bottom + 16;
+  for (const Curve& c : curves) {
+    cv::line(img, cv::Point(left, y - 4), cv::Point(left + 30, y - 4), c.colour, 3, cv::LINE_AA);
+    cv::putText(img, c.name, cv::Point(left + 38, y), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    y += 22;
+  }
+  std::vector<std::uint8_t> png;
+  if (!cv::imencode(".png", img, png)) {
+    throw FileError("writeSweepPng: cannot encode the PNG of " + path.string());
   }
   writeFileAtomic(path, std::span<const std::uint8_t>(png));
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 
 #include "sngnn2d/base/check.hpp"
 #include "sngnn2d/base/file_io.hpp"
+#include "sngnn2d/base/rng.hpp"
 #include "sngnn2d/errors.hpp"
 
 namespace sngnn2d::sim {
@@ -102,6 +104,12 @@ std::string fmt(double v, int decimals) {
   return buf;
 }
 
+std::string signedFmt(double v, int decimals) {
+  std::string t = fmt(v, decimals);
+  if (std::isfinite(v) && t[0] != '-') t = "+" + t;
+  return t;
+}
+
 std::string cell(const Stat& s, int decimals) {
   if (s.n == 0) return "-";
   return fmt(s.mean, decimals) + " (" + fmt(s.std, decimals) + ")";
@@ -130,6 +138,40 @@ std::string markdownTable(const std::vector<BatchSummary>& rows) {
         << " |\n";
   }
   return out.str();
+}
+
+BootstrapInterval bootstrapMean(const std::vector<double>& values, int resamples, double level,
+                                std::uint64_t seed) {
+  constexpr const char* kWhere = "bootstrapMean";
+  check::that(resamples >= 1, kWhere, "resamples", resamples, "must be >= 1");
+  check::that(std::isfinite(level) && level > 0.0 && level < 1.0, kWhere, "level", level,
+              "must be in (0, 1)");
+  for (double v : values) check::that(std::isfinite(v), kWhere, "values[]", v, "must be finite");
+  BootstrapInterval out;
+  out.n = static_cast<int>(values.size());
+  if (values.empty()) {
+    out.mean = out.lo = out.hi = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  }
+  out.mean = statOf(values).mean;
+  Rng rng(seed);
+  const int n = out.n;
+  std::vector<double> means(static_cast<std::size_t>(resamples));
+  for (double& m : means) {
+    double sum = 0.0;
+    for (int k = 0; k < n; ++k) sum += values[static_cast<std::size_t>(rng.uniformInt(n))];
+    m = sum / n;
+  }
+  std::sort(means.begin(), means.end());
+  const auto quantile = [&](double q) {
+    const double pos = q * (resamples - 1);
+    const auto i = static_cast<std::size_t>(std::floor(pos));
+    const std::size_t j = std::min(i + 1, means.size() - 1);
+    return means[i] + (pos - static_cast<double>(i)) * (means[j] - means[i]);
+  };
+  out.lo = quantile(0.5 * (1.0 - level));
+  out.hi = quantile(0.5 * (1.0 + level));
+  return out;
 }
 
 std::string pairedComparison(const std::vector<EpisodeResult>& a,
@@ -169,24 +211,29 @@ std::string pairedComparison(const std::vector<EpisodeResult>& a,
   const std::string bn = b.empty() ? "b" : b.front().method;
   std::ostringstream out;
   out << "Paired: " << an << " minus " << bn
-      << " on the episodes both reached; mean difference (std), then how often " << an
-      << " is lower / higher.\n\n";
+      << " on the episodes both reached; mean difference [95 % bootstrap interval over the "
+         "pairs, 2000 resamples], then how often "
+      << an << " is lower / higher.\n\n";
   out << "| scenario | pairs | tau (s) | d_t (m) | CHC (rad) | si_i (%) | si_p (%) | si_r (%) | "
          "si_p walking (%) | si_p standing (%) | TTC < 1 s (%) |\n";
   out << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [scenario, metrics] : acc) {
     out << "| S_" << scenario << " | " << pairs[scenario];
-    for (const char* m : names) {
-      const Acc& x = metrics.at(m);
-      const Stat s = statOf(x.diff);
-      const bool percent = m[0] == 's' || std::string_view(m) == "ttc_lt1";
+    for (int m = 0; m < kMetrics; ++m) {
+      const Acc& x = metrics.at(names[m]);
+      // One deterministic stream per scenario and metric.
+      std::uint64_t scenario_hash = 0;
+      for (const char ch : scenario) scenario_hash = splitmix64(scenario_hash ^ ch);
+      const BootstrapInterval ci =
+          bootstrapMean(x.diff, 2000, 0.95, streamSeed(scenario_hash, static_cast<unsigned>(m)));
+      const bool percent = names[m][0] == 's' || std::string_view(names[m]) == "ttc_lt1";
       const int dec = percent ? 1 : 2;
-      if (s.n == 0) {
+      if (ci.n == 0) {
         out << " | -";
         continue;
       }
-      out << " | " << (s.mean >= 0 ? "+" : "") << fmt(s.mean, dec) << " (" << fmt(s.std, dec)
-          << "); " << x.lower << " / " << x.higher;
+      out << " | " << signedFmt(ci.mean, dec) << " [" << fmt(ci.lo, dec) << ", " << fmt(ci.hi, dec)
+          << "]; " << x.lower << " / " << x.higher;
     }
     out << " |\n";
   }
@@ -197,10 +244,10 @@ void writeTextFile(const std::filesystem::path& path, const std::string& text) {
   writeFileAtomic(path, std::string_view(text));
 }
 
-void writeEpisodesJson(const std::vector<EpisodeResult>& results,
-                       const std::filesystem::path& path) {
-  nlohmann::ordered_json array = nlohmann::ordered_json::array();
-  for (const EpisodeResult& r : results) {
+namespace {
+
+nlohmann::ordered_json episodeJson(const EpisodeResult& r) {
+  {
     nlohmann::ordered_json e;
     e["seed"] = r.seed;
     e["tau"] = r.metrics.tau;
@@ -239,9 +286,52 @@ void writeEpisodesJson(const std::vector<EpisodeResult>& results,
     e["ttc_min"] = number(r.metrics.ttc_min);
     e["ttc_lt1"] = r.metrics.ttc_lt1;
     e["ttc_lt2"] = r.metrics.ttc_lt2;
-    array.push_back(std::move(e));
+    return e;
   }
+}
+
+}  // namespace
+
+void writeEpisodesJson(const std::vector<EpisodeResult>& results,
+                       const std::filesystem::path& path) {
+  nlohmann::ordered_json array = nlohmann::ordered_json::array();
+  for (const EpisodeResult& r : results) array.push_back(episodeJson(r));
   writeTextFile(path, array.dump(1) + "\n");
+}
+
+double meanGapToCurve(const std::vector<std::pair<double, double>>& reference,
+                      const std::vector<std::pair<double, double>>& points, int* used) {
+  if (used != nullptr) *used = 0;
+  // Sorted by x, equal x averaged.
+  std::vector<std::pair<double, double>> ref(reference);
+  std::sort(ref.begin(), ref.end());
+  std::vector<std::pair<double, double>> curve;
+  for (std::size_t i = 0; i < ref.size();) {
+    std::size_t j = i;
+    double sum = 0.0;
+    while (j < ref.size() && ref[j].first == ref[i].first) sum += ref[j++].second;
+    curve.emplace_back(ref[i].first, sum / static_cast<double>(j - i));
+    i = j;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (curve.size() < 2) return nan;
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& [x, y] : points) {
+    if (!std::isfinite(x) || !std::isfinite(y) || x < curve.front().first ||
+        x > curve.back().first) {
+      continue;
+    }
+    std::size_t k = 1;
+    while (k + 1 < curve.size() && curve[k].first < x) ++k;
+    const auto& a = curve[k - 1];
+    const auto& b = curve[k];
+    const double t = (x - a.first) / (b.first - a.first);
+    sum += y - (a.second + t * (b.second - a.second));
+    ++n;
+  }
+  if (used != nullptr) *used = n;
+  return n > 0 ? sum / n : nan;
 }
 
 std::string settingsText(const NavOptions& o, const WorldOptions& w) {
@@ -252,9 +342,12 @@ std::string settingsText(const NavOptions& o, const WorldOptions& w) {
     << o.sim.dt_s << " s; replanning at " << o.control_rate_hz << " Hz; timeout " << o.timeout_s
     << " s; goal tolerance " << o.goal_tolerance_m << " m; planner grid " << o.planner_resolution_m
     << " m, walls and objects inflated by " << o.sim.robot.radius_m + o.inflation_margin_m
-    << " m; step cost length * (1 + " << o.social_weight << " * social cost); rooms "
-    << w.room_side_min_m << " to " << w.room_side_max_m << " m a side, L-shaped with probability "
-    << w.l_shape_probability
+    << " m; step cost length * (1 + " << o.social_weight << " * social cost)";
+  if (o.cost_mapping.kind != StepCostMapping::Kind::Linear) {
+    s << " with the social cost mapped by " << o.cost_mapping.text();
+  }
+  s << "; rooms " << w.room_side_min_m << " to " << w.room_side_max_m
+    << " m a side, L-shaped with probability " << w.l_shape_probability
     << ". Metrics over the episodes that reached the goal; distances from the robot's body ("
     << o.metrics.body_offset_m << " m radius) to human centres. success = reached with no "
     << "collision.\n";
@@ -331,6 +424,145 @@ std::vector<EpisodeResult> runOneBatch(const std::string& scenario, int episodes
   return runBatch(batch, method, options, on_episode);
 }
 
+/// A mapping's text as a file-name part: "power:2" -> "power2".
+std::string fileTag(const std::string& text) {
+  std::string t;
+  for (const char c : text) {
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-') t += c;
+  }
+  return t;
+}
+
+std::vector<std::pair<double, double>> paretoXY(const std::vector<SweepPoint>& points) {
+  std::vector<std::pair<double, double>> xy;
+  for (const SweepPoint& p : points) xy.emplace_back(p.summary.d_t.mean, p.summary.si_p.mean);
+  return xy;
+}
+
+/// The judgement of one curve against a reference curve, as a sentence part.
+std::string gapText(const std::vector<SweepPoint>& curve, const std::vector<SweepPoint>& ref,
+                    const std::string& ref_name) {
+  int used = 0;
+  const double gap = meanGapToCurve(paretoXY(ref), paretoXY(curve), &used);
+  if (!std::isfinite(gap)) return "no point inside " + ref_name + "'s d_t range";
+  const char* verdict = std::abs(gap) <= 1.0 ? "on" : gap > 0.0 ? "above" : "below";
+  return std::string(verdict) + " " + ref_name + "'s curve: " + signedFmt(gap, 1) +
+         " points of si_p at the same d_t (mean over " + std::to_string(used) + " of " +
+         std::to_string(curve.size()) + " points inside its d_t range)";
+}
+
+/// The sweep of runReport: runs it, writes sweep.json and the PNGs, returns the Markdown section.
+std::string runSweep(const ReportSpec& spec, const std::vector<const SocialCostSource*>& methods,
+                     const NavOptions& options, const std::filesystem::path& out,
+                     const RunProgress& progress) {
+  const SweepSpec& sw = spec.sweep;
+  const auto t0 = Clock::now();
+  nlohmann::ordered_json json = nlohmann::ordered_json::array();
+  std::vector<SweepPoint> points;
+  for (const StepCostMapping& mapping : sw.mappings) {
+    for (const SocialCostSource* method : methods) {
+      for (double w : sw.weights) {
+        NavOptions o = options;
+        o.social_weight = w;
+        o.cost_mapping = mapping;
+        const auto results = runOneBatch(sw.scenario, spec.episodes, spec.seed, spec.jobs,
+                                         spec.world, *method, o, progress);
+        points.push_back({method->name(), mapping.text(), w, summarize(results)});
+        for (const EpisodeResult& r : results) {
+          nlohmann::ordered_json e = episodeJson(r);
+          e["social_weight"] = w;
+          e["cost_mapping"] = mapping.text();
+          json.push_back(std::move(e));
+        }
+      }
+    }
+  }
+  writeTextFile(out / "sweep.json", json.dump(1) + "\n");
+  const double seconds = secondsSince(t0);
+
+  const auto curveOf = [&](const std::string& method, const std::string& mapping) {
+    std::vector<SweepPoint> c;
+    for (const SweepPoint& p : points) {
+      if (p.method == method && p.mapping == mapping) c.push_back(p);
+    }
+    return c;
+  };
+  std::string gmm_reference_mapping;
+  for (const StepCostMapping& m : sw.mappings) {
+    if (!curveOf("gmm", m.text()).empty() &&
+        (gmm_reference_mapping.empty() || m.kind == StepCostMapping::Kind::Linear)) {
+      gmm_reference_mapping = m.text();
+    }
+  }
+  const std::vector<SweepPoint> gmm_ref = gmm_reference_mapping.empty()
+                                              ? std::vector<SweepPoint>{}
+                                              : curveOf("gmm", gmm_reference_mapping);
+  const std::string gmm_ref_name = "gmm (" + gmm_reference_mapping + ")";
+
+  std::ostringstream md;
+  md << "## Social-weight sweep on S_" << sw.scenario << "\n\n";
+  md << "Every method at w =";
+  for (std::size_t k = 0; k < sw.weights.size(); ++k) {
+    md << (k == 0 ? " " : ", ") << sw.weights[k];
+  }
+  md << " with the step-cost mapping(s)";
+  for (std::size_t k = 0; k < sw.mappings.size(); ++k) {
+    md << (k == 0 ? " " : ", ") << sw.mappings[k].text();
+  }
+  md << ", episodes " << spec.seed << " to " << spec.seed + spec.episodes - 1
+     << " (the same for every point), " << std::fixed << std::setprecision(0) << seconds
+     << " s wall time. Mean (std) over the episodes that reached the goal; the episodes are in "
+        "sweep.json.\n\n";
+  md.unsetf(std::ios::fixed);
+  md << std::setprecision(6);
+  for (const StepCostMapping& mapping : sw.mappings) {
+    const std::string mt = mapping.text();
+    for (const SocialCostSource* method : methods) {
+      md << "### " << method->name() << ", " << mt << "\n\n";
+      md << "| w | reached | success | d_t (m) | tau (s) | si_i (%) | si_p (%) | si_r (%) |\n";
+      md << "|---|---|---|---|---|---|---|---|\n";
+      for (const SweepPoint& p : curveOf(method->name(), mt)) {
+        const BatchSummary& b = p.summary;
+        md << "| " << p.weight << " | " << b.reached << " | " << b.success << " | "
+           << cell(b.d_t, 2) << " | " << cell(b.tau, 2) << " | " << cell(b.si_i, 1) << " | "
+           << cell(b.si_p, 1) << " | " << cell(b.si_r, 1) << " |\n";
+      }
+      md << "\n";
+    }
+  }
+  md << "### Pareto view: si_p against d_t\n\n";
+  md << "Each method's points (d_t, si_p), one per w, against gmm's piecewise-linear curve through "
+        "its own points: the mean vertical distance in si_p over the method's points whose d_t "
+        "lies inside gmm's d_t range; within 1 point is \"on\" the curve.\n\n";
+  for (const StepCostMapping& mapping : sw.mappings) {
+    const std::string mt = mapping.text();
+    const bool first = mt == sw.mappings.front().text();
+    const std::string name = "sweep_" + sw.scenario + (first ? "" : "_" + fileTag(mt)) + ".png";
+    std::vector<SweepPoint> these;
+    for (const SweepPoint& p : points) {
+      if (p.mapping == mt) these.push_back(p);
+    }
+    const bool extra_ref = !gmm_ref.empty() && gmm_reference_mapping != mt;
+    writeSweepPng(these, extra_ref ? gmm_ref : std::vector<SweepPoint>{}, gmm_ref_name,
+                  "S_" + sw.scenario + ", step-cost mapping " + mt, out / name);
+    md << "![sweep S_" << sw.scenario << " " << mt << "](" << name << ")\n\n";
+    for (const SocialCostSource* method : methods) {
+      const std::string m = method->name();
+      if (m == "gmm" && mt == gmm_reference_mapping) continue;
+      if (gmm_ref.empty()) continue;
+      md << "- " << m << " (" << mt << "): " << gapText(curveOf(m, mt), gmm_ref, gmm_ref_name);
+      const std::vector<SweepPoint> same = curveOf("gmm", mt);
+      if (extra_ref && !same.empty() && m != "gmm") {
+        md << "; against gmm (" << mt << "): " << gapText(curveOf(m, mt), same, "its");
+      }
+      md << ".\n";
+    }
+    if (gmm_ref.empty()) md << "- (gmm not in the sweep: no reference curve)\n";
+    md << "\n";
+  }
+  return md.str();
+}
+
 }  // namespace
 
 RunOutput runSummary(const SummarySpec& spec, const SocialCostSource& method,
@@ -388,6 +620,15 @@ RunOutput runReport(const ReportSpec& spec, const std::vector<const SocialCostSo
   }
   options.validate();
   spec.world.validate();
+  if (!spec.sweep.weights.empty()) {
+    (void)scenarioSpec(spec.sweep.scenario);
+    for (double w : spec.sweep.weights) {
+      check::nonNegative(w, "runReport", "sweep.weights[]");
+    }
+    check::that(!spec.sweep.mappings.empty(), "runReport", "sweep.mappings.size()", 0.0,
+                "must be >= 1 when sweep.weights are given");
+    for (const StepCostMapping& m : spec.sweep.mappings) m.validate();
+  }
   makeFolder("runReport", out / "plots");
   RunOutput output;
   const auto t0 = Clock::now();
@@ -455,6 +696,7 @@ RunOutput runReport(const ReportSpec& spec, const std::vector<const SocialCostSo
       }
     }
   }
+  if (!spec.sweep.weights.empty()) md << runSweep(spec, methods, options, out, progress);
   output.markdown = md.str();
   writeTextFile(out / "report.md", output.markdown);
   return output;

@@ -198,3 +198,57 @@ TEST(AStar, NearestPassableCell) {
   EXPECT_EQ(*sim::nearestPassableCell(g, {1, 2}, 3), Cell(1, 4));
   EXPECT_FALSE(sim::nearestPassableCell(g, {1, 2}, 1));
 }
+
+TEST(StepCostMapping, Definitions) {
+  using Kind = sim::StepCostMapping::Kind;
+  const sim::StepCostMapping linear;
+  EXPECT_EQ(linear.apply(0.37), 0.37);
+  const auto power = sim::StepCostMapping::parse("power:2");
+  EXPECT_EQ(power.kind, Kind::Power);
+  EXPECT_DOUBLE_EQ(power.apply(0.5), 0.25);
+  EXPECT_EQ(power.apply(1.0), 1.0);
+  const auto floor = sim::StepCostMapping::parse("floor:0.2");
+  EXPECT_EQ(floor.apply(0.1), 0.0);
+  EXPECT_EQ(floor.apply(0.19), 0.0);
+  EXPECT_DOUBLE_EQ(floor.apply(0.6), 0.5);
+  EXPECT_DOUBLE_EQ(floor.apply(1.0), 1.0);
+  const auto expo = sim::StepCostMapping::parse("exp:3");
+  EXPECT_EQ(expo.kind, Kind::Exponential);
+  EXPECT_EQ(expo.apply(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(expo.apply(1.0), 1.0);
+  EXPECT_NEAR(expo.apply(0.5), (std::exp(1.5) - 1.0) / (std::exp(3.0) - 1.0), 1e-15);
+  // The adapters' form of the same curve (adapters/costmap.hpp).
+  const double k = 3.0, t = 0.3;
+  EXPECT_NEAR(expo.apply(t), (std::exp(-k * (1 - t)) - std::exp(-k)) / (1 - std::exp(-k)), 1e-15);
+  for (const auto* m : {&linear, &power, &floor, &expo}) {
+    EXPECT_TRUE(std::isinf(m->apply(std::numeric_limits<double>::infinity())));  // lethal stays
+    EXPECT_EQ(sim::StepCostMapping::parse(m->text()).apply(0.42), m->apply(0.42));
+  }
+  EXPECT_EQ(power.text(), "power:2");
+  EXPECT_EQ(floor.text(), "floor:0.2");
+  EXPECT_EQ(expo.text(), "exp:3");
+}
+
+TEST(StepCostMapping, RefusesBadParameters) {
+  for (const char* bad : {"power:0", "power:-1", "power:nan", "floor:1", "floor:-0.1", "exp:0",
+                          "exp:51", "exp:", "cubic:2", "power:2x", "", "linear:1"}) {
+    try {
+      (void)sim::StepCostMapping::parse(bad);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const sngnn2d::ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("StepCostMapping"), std::string::npos) << what;
+    }
+  }
+  sim::StepCostMapping m;
+  m.kind = sim::StepCostMapping::Kind::Floor;
+  m.parameter = 1.5;
+  try {
+    m.validate();
+    ADD_FAILURE() << "floor 1.5 accepted";
+  } catch (const sngnn2d::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("floor"), std::string::npos) << what;
+    EXPECT_NE(what.find("1.5"), std::string::npos) << what;
+  }
+}

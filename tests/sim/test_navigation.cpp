@@ -216,3 +216,48 @@ TEST(Navigation, RolloutMethodIsTheEnginesRollout) {
   sim::makeMethod("sngnn2d", engine)->socialCost(s, plain);
   EXPECT_GT((cost - plain).cwiseAbs().maxCoeff(), 1e-4F) << "the walker's future is missing";
 }
+
+TEST(Navigation, CostMappingLinearIsTodaysAndPowerOneIsTheSame) {
+  // The default (linear) skips the mapping; power:1 goes through it and must give the same
+  // episode bit for bit (c^1 = c); a stronger mapping changes the path.
+  const sim::World w = sim::generateWorld(3, sim::scenarioSpec("C"));
+  const auto gmm = sim::makeGmmMethod();
+  sim::NavOptions o;
+  o.keep_trajectory = false;
+  const sim::EpisodeResult base = sim::runEpisode(w, *gmm, o);
+  o.cost_mapping = sim::StepCostMapping::parse("linear");
+  const sim::EpisodeResult linear = sim::runEpisode(w, *gmm, o);
+  o.cost_mapping = sim::StepCostMapping::parse("power:1");
+  const sim::EpisodeResult power1 = sim::runEpisode(w, *gmm, o);
+  for (const sim::EpisodeResult* r : {&linear, &power1}) {
+    EXPECT_EQ(r->metrics.tau, base.metrics.tau);
+    EXPECT_EQ(r->metrics.d_t, base.metrics.d_t);
+    EXPECT_EQ(r->metrics.chc, base.metrics.chc);
+    EXPECT_EQ(r->metrics.si_p, base.metrics.si_p);
+  }
+  o.cost_mapping = sim::StepCostMapping::parse("floor:0.9");
+  const sim::EpisodeResult floor = sim::runEpisode(w, *gmm, o);
+  EXPECT_NE(floor.metrics.d_t, base.metrics.d_t);
+  o.cost_mapping.kind = sim::StepCostMapping::Kind::Power;
+  o.cost_mapping.parameter = -2.0;
+  EXPECT_THROW(sim::runEpisode(w, *gmm, o), sngnn2d::ConfigError);
+}
+
+TEST(Navigation, FloorZeroesCostsBelowItInThePlanner) {
+  // A person beside the straight line: gmm's cost on the line is low (< 0.5); floor:0.5 removes
+  // it, so the robot drives as plain does; linear keeps it and the robot bends away.
+  sim::World w = emptyRoom();
+  sim::SimHuman h;
+  h.id = 1;
+  h.position = {4.0, 1.4};
+  h.yaw = M_PI / 2;
+  w.humans.push_back(h);
+  sim::NavOptions o;
+  const auto gmm = sim::makeGmmMethod();
+  const sim::EpisodeResult linear = sim::runEpisode(w, *gmm, o);
+  o.cost_mapping = sim::StepCostMapping::parse("floor:0.99");
+  const sim::EpisodeResult floored = sim::runEpisode(w, *gmm, o);
+  const sim::EpisodeResult plain = sim::runEpisode(w, *sim::makePlainMethod(), sim::NavOptions{});
+  EXPECT_GT(linear.metrics.d_min, plain.metrics.d_min + 0.05);
+  EXPECT_NEAR(floored.metrics.d_t, plain.metrics.d_t, 0.05);
+}

@@ -248,3 +248,38 @@ TEST(NavsimCli, ViaDdsIsNotAvailableWithoutTheComponent) {
   fs::remove_all(out);
 }
 #endif
+
+TEST(NavsimCli, CostMappingAndSweep) {
+  const fs::path out = freshDir("sweep");
+  ASSERT_EQ(run("navsim-report --episodes 1 --seed 1 --methods plain,gmm --scenarios A --plots 0 "
+                "--sweep-weights 0,4 --sweep-scenario A --cost-mapping power:2 --out " +
+                out.string()),
+            0);
+  std::ifstream md(out / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("## Social-weight sweep on S_A"), std::string::npos) << text;
+  EXPECT_NE(text.find("### gmm, linear"), std::string::npos) << text;
+  EXPECT_NE(text.find("mapped by power:2"), std::string::npos) << text;  // the report's own runs
+  EXPECT_TRUE(fs::exists(out / "sweep_A.png"));
+  const auto sweep = readJson(out / "sweep.json");
+  ASSERT_EQ(sweep.size(), 4u);  // 2 methods x 2 weights x 1 episode
+  EXPECT_EQ(sweep[0]["method"], "plain");
+  EXPECT_EQ(sweep[0]["social_weight"], 0.0);
+  EXPECT_EQ(sweep[1]["social_weight"], 4.0);
+  EXPECT_EQ(sweep[3]["cost_mapping"], "linear");
+  fs::remove_all(out);
+  // Bad mappings and sweep options exit 2 and write nothing.
+  for (const char* bad :
+       {"--cost-mapping power:0", "--cost-mapping cubic",
+        "--sweep-weights 1 --sweep-mappings floor:1", "--sweep-weights 1 --sweep-scenario Z"}) {
+    EXPECT_EQ(run(std::string("navsim-report --episodes 1 --methods gmm --scenarios A ") + bad +
+                  " --out " + out.string()),
+              2)
+        << bad;
+    EXPECT_FALSE(fs::exists(out)) << bad;
+  }
+  EXPECT_EQ(run("navsim --method gmm --scenario A --episodes 1 --cost-mapping exp:0 --out " +
+                out.string()),
+            2);
+  EXPECT_FALSE(fs::exists(out));
+}

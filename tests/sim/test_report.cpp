@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -69,9 +70,13 @@ class FailingMethod final : public sim::SocialCostSource {
 }  // namespace
 
 TEST(SimMethods, MakeMethodByName) {
-  EXPECT_EQ(sim::methodNames(), (std::vector<std::string>{"plain", "gmm", "gmm-vel", "sngnn2d"}));
+  EXPECT_EQ(sim::methodNames(), (std::vector<std::string>{"plain", "gmm", "gmm-vel", "sngnn2d",
+                                                          "sngnn2d-dynamic", "sngnn2d-rollout"}));
   const auto engine = randomEngine();
   for (const std::string& name : sim::methodNames()) {
+    // sngnn2d-dynamic needs a velocity-aware model (test_navigation,
+    // LearnedMethodsTakeTheModelOfTheirKind).
+    if (name == "sngnn2d-dynamic") continue;
     const auto method = sim::makeMethod(name, engine);
     ASSERT_NE(method, nullptr);
     EXPECT_EQ(method->name(), name);
@@ -393,6 +398,154 @@ TEST(SimReport, WalkerMetricsInJsonTablesAndPairs) {
   EXPECT_NE(pairs.find("si_p walking (%) | si_p standing (%) | TTC < 1 s (%) |"), std::string::npos)
       << pairs;
   // si_p_walking 10 - 30, si_p_standing not defined, ttc_lt1 0 - 4.
-  EXPECT_NE(pairs.find("| -20.0 (0.0); 1 / 0 | - | -4.0 (0.0); 1 / 0 |"), std::string::npos)
+  EXPECT_NE(pairs.find("| -20.0 [-20.0, -20.0]; 1 / 0 | - | -4.0 [-4.0, -4.0]; 1 / 0 |"),
+            std::string::npos)
       << pairs;
+}
+
+TEST(SimReport, BootstrapIntervalOfAConstantIsThatConstant) {
+  const sim::BootstrapInterval ci = sim::bootstrapMean(std::vector<double>(50, 1.0), 2000);
+  EXPECT_EQ(ci.n, 50);
+  EXPECT_EQ(ci.mean, 1.0);
+  EXPECT_EQ(ci.lo, 1.0);
+  EXPECT_EQ(ci.hi, 1.0);
+  const sim::BootstrapInterval none = sim::bootstrapMean({});
+  EXPECT_EQ(none.n, 0);
+  EXPECT_TRUE(std::isnan(none.mean) && std::isnan(none.lo) && std::isnan(none.hi));
+}
+
+TEST(SimReport, BootstrapIntervalOfSymmetricNoiseContainsZero) {
+  // +-1 alternating (mean exactly 0) and a deterministic symmetric spread.
+  std::vector<double> v;
+  for (int k = 0; k < 40; ++k) v.push_back(k % 2 == 0 ? 1.0 : -1.0);
+  for (int k = 1; k <= 10; ++k) {
+    v.push_back(0.3 * k);
+    v.push_back(-0.3 * k);
+  }
+  const sim::BootstrapInterval ci = sim::bootstrapMean(v, 2000, 0.95, 7);
+  EXPECT_NEAR(ci.mean, 0.0, 1e-12);
+  EXPECT_LT(ci.lo, 0.0);
+  EXPECT_GT(ci.hi, 0.0);
+  // About 1.96 standard errors each side: sd of v is about 1.2, n = 60, so about 0.3.
+  EXPECT_GT(ci.hi - ci.lo, 0.3);
+  EXPECT_LT(ci.hi - ci.lo, 1.0);
+  // A clear shift is outside zero.
+  std::vector<double> shifted = v;
+  for (double& x : shifted) x += 2.0;
+  const sim::BootstrapInterval up = sim::bootstrapMean(shifted, 2000, 0.95, 7);
+  EXPECT_GT(up.lo, 0.0);
+  EXPECT_NEAR(up.hi - up.lo, ci.hi - ci.lo, 1e-9);  // same seed, same resamples
+}
+
+TEST(SimReport, BootstrapIsDeterministicForASeedAndChecksItsOptions) {
+  std::vector<double> v;
+  for (int k = 0; k < 30; ++k) v.push_back(std::sin(1.7 * k) + 0.1 * k);
+  const sim::BootstrapInterval a = sim::bootstrapMean(v, 500, 0.95, 3);
+  const sim::BootstrapInterval b = sim::bootstrapMean(v, 500, 0.95, 3);
+  const sim::BootstrapInterval c = sim::bootstrapMean(v, 500, 0.95, 4);
+  EXPECT_EQ(a.lo, b.lo);
+  EXPECT_EQ(a.hi, b.hi);
+  EXPECT_TRUE(a.lo != c.lo || a.hi != c.hi);
+  EXPECT_LE(a.lo, a.mean);
+  EXPECT_GE(a.hi, a.mean);
+  const sim::BootstrapInterval narrow = sim::bootstrapMean(v, 500, 0.5, 3);
+  EXPECT_GE(narrow.lo, a.lo);
+  EXPECT_LE(narrow.hi, a.hi);
+  EXPECT_THROW((void)sim::bootstrapMean(v, 0), sngnn2d::ConfigError);
+  EXPECT_THROW((void)sim::bootstrapMean(v, 100, 1.0), sngnn2d::ConfigError);
+  EXPECT_THROW((void)sim::bootstrapMean({1.0, std::nan("")}), sngnn2d::ConfigError);
+}
+
+TEST(SimReport, PairedComparisonShowsTheIntervalOfAConstantDifference) {
+  std::vector<sim::EpisodeResult> a, b;
+  const std::string scenario = "A", name_a = "x", name_b = "y";
+  for (int k = 0; k < 5; ++k) {
+    sim::EpisodeResult r;
+    r.seed = static_cast<std::uint64_t>(k);
+    r.scenario = scenario;
+    r.method = name_a;
+    r.reached = true;
+    r.metrics.tau = 10.0 + k;
+    r.metrics.si_p_walking = std::numeric_limits<double>::quiet_NaN();
+    r.metrics.si_p_standing = std::numeric_limits<double>::quiet_NaN();
+    a.push_back(r);
+    sim::EpisodeResult rb = r;
+    rb.method = name_b;
+    rb.metrics.tau = 9.0 + k;  // a - b = 1 in every pair
+    b.push_back(std::move(rb));
+  }
+  const std::string md = sim::pairedComparison(a, b);
+  EXPECT_NE(md.find("| S_A | 5 | +1.00 [1.00, 1.00]; 0 / 5 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("95 % bootstrap interval"), std::string::npos) << md;
+}
+
+TEST(SimReport, MeanGapToCurve) {
+  const std::vector<std::pair<double, double>> gmm{{5.0, 60.0}, {4.0, 70.0}, {6.0, 50.0}};
+  int used = -1;
+  // On the curve at 4.5 (65), 3 above it at 5.5 (55 + 3), one point outside the range.
+  EXPECT_NEAR(sim::meanGapToCurve(gmm, {{4.5, 65.0}, {5.5, 58.0}, {7.0, 0.0}}, &used), 1.5, 1e-12);
+  EXPECT_EQ(used, 2);
+  EXPECT_TRUE(std::isnan(sim::meanGapToCurve(gmm, {{3.0, 1.0}}, &used)));
+  EXPECT_EQ(used, 0);
+  EXPECT_TRUE(std::isnan(sim::meanGapToCurve({{5.0, 1.0}}, {{5.0, 1.0}})));
+}
+
+TEST(SimReport, SweepWritesTablesParetoViewAndSweepJson) {
+  const TempDir dir("sweep");
+  const auto gmm = sim::makeMethod("gmm");
+  const auto plain = sim::makeMethod("plain");
+  sim::ReportSpec spec;
+  spec.scenarios = {"A"};
+  spec.episodes = 1;
+  spec.plots = 0;
+  spec.sweep.scenario = "A";
+  spec.sweep.weights = {0.0, 4.0};
+  const sim::RunOutput output =
+      sim::runReport(spec, {gmm.get(), plain.get()}, fastOptions(), dir.path());
+  EXPECT_EQ(output.episodes.size(), 2u);  // the report's own, not the sweep's
+  const std::string& md = output.markdown;
+  EXPECT_NE(md.find("## Social-weight sweep on S_A"), std::string::npos) << md;
+  EXPECT_NE(md.find("### gmm, linear"), std::string::npos) << md;
+  EXPECT_NE(md.find("### plain, linear"), std::string::npos) << md;
+  EXPECT_NE(
+      md.find("| w | reached | success | d_t (m) | tau (s) | si_i (%) | si_p (%) | si_r (%) |"),
+      std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 0 | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 4 | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("![sweep S_A linear](sweep_A.png)"), std::string::npos) << md;
+  EXPECT_NE(md.find("- plain (linear): "), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(dir.path() / "sweep_A.png"));
+  const std::string json = readText(dir.path() / "sweep.json");
+  EXPECT_NE(json.find("\"social_weight\": 4.0"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"cost_mapping\": \"linear\""), std::string::npos);
+  std::size_t objects = 0;
+  for (std::size_t p = json.find("\"seed\""); p != std::string::npos;
+       p = json.find("\"seed\"", p + 1)) {
+    ++objects;
+  }
+  EXPECT_EQ(objects, 4u);  // 2 methods x 2 weights x 1 episode
+  // Without weights there is no sweep.
+  const TempDir none("nosweep");
+  spec.sweep.weights.clear();
+  const std::string plain_md =
+      sim::runReport(spec, {gmm.get()}, fastOptions(), none.path()).markdown;
+  EXPECT_EQ(plain_md.find("sweep"), std::string::npos);
+  EXPECT_FALSE(fs::exists(none.path() / "sweep.json"));
+  // Bad sweeps are refused before anything runs.
+  spec.sweep.weights = {-1.0};
+  EXPECT_THROW((void)sim::runReport(spec, {gmm.get()}, fastOptions(), none.path() / "x"),
+               sngnn2d::ConfigError);
+  EXPECT_FALSE(fs::exists(none.path() / "x"));
+  spec.sweep.weights = {1.0};
+  spec.sweep.scenario = "Z";
+  EXPECT_THROW((void)sim::runReport(spec, {gmm.get()}, fastOptions(), none.path() / "x"),
+               sngnn2d::ConfigError);
+}
+
+TEST(SimReport, SettingsTextNamesANonLinearMapping) {
+  sim::NavOptions o;
+  EXPECT_EQ(sim::settingsText(o).find("mapped"), std::string::npos);
+  o.cost_mapping = sim::StepCostMapping::parse("power:2");
+  EXPECT_NE(sim::settingsText(o).find("with the social cost mapped by power:2"), std::string::npos);
 }

@@ -18,12 +18,46 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "sngnn2d/adapters/grid.hpp"
 
 namespace sngnn2d::sim {
+
+/// How the planner turns a cell's social cost c in [0, 1] into the c of the step cost above
+/// (NavOptions::cost_mapping; docs/navigation.md, "Step-cost mappings"). The floor and the
+/// exponential curve are the adapters' CostMapping (adapters/costmap.hpp) without its rounding to
+/// Nav2's 0..252 values, so they mean what a Nav2 user configures there:
+///   Linear       m(c) = c                                   (the default; bit-for-bit today's)
+///   Power        m(c) = c^p                                 (p = parameter, in (0, 20])
+///   Floor        m(c) = max(0, (c - f) / (1 - f))           (f = parameter, in [0, 1); the
+///                                                            adapters' `floor` with the linear
+///                                                            curve)
+///   Exponential  m(c) = (exp(k c) - 1) / (exp(k) - 1)       (k = parameter, in (0, 50]; the
+///                                                            adapters' exponential curve,
+///                                                            (exp(-k (1 - c)) - exp(-k)) /
+///                                                            (1 - exp(-k)), the same function)
+/// Every mapping is non-decreasing with m(0) = 0 and m(1) = 1, so the heuristic stays admissible.
+struct StepCostMapping {
+  enum class Kind : std::uint8_t { Linear, Power, Floor, Exponential };
+  Kind kind = Kind::Linear;
+  double parameter = 0.0;  ///< p, f or k above; ignored by Linear
+
+  /// @throws ConfigError naming the field and value, e.g.
+  ///         "StepCostMapping::validate: power = -1 must be finite and in (0, 20]".
+  void validate() const;
+  /// m(c) for c in [0, 1] (values outside are clamped); +infinity (lethal) stays +infinity.
+  /// Assumes validate() passed.
+  double apply(double c) const;
+  /// "linear", "power:2", "floor:0.2", "exp:3" (what parse reads).
+  std::string text() const;
+  /// "linear", "power:P", "floor:F", "exp:K".
+  /// @throws ConfigError for another form or an invalid parameter (the message names the text).
+  static StepCostMapping parse(const std::string& text);
+};
 
 struct AStarOptions {
   /// w in the step cost above [1]; finite, >= 0.

@@ -8,7 +8,8 @@
 //               inflation_margin_m, outside_room_lethal, unknown_cost = 0}), object footprints
 //               inflated the same way set lethal
 //   5. path   = A* (astar.hpp) from the robot to the goal, step cost
-//               length * (1 + social_weight * social cost): social cost is a weight, never lethal
+//               length * (1 + social_weight * m(social cost)), m = cost_mapping (linear by
+//               default): social cost is a weight, never lethal
 // and at every simulation step the path tracker (controller.hpp) drives the robot along the latest
 // path. The episode ends when the robot is within goal_tolerance_m of the goal (reached) or at
 // timeout_s. success = reached without any collision.
@@ -24,6 +25,7 @@
 
 #include "sngnn2d/adapters/grid.hpp"
 #include "sngnn2d/engine.hpp"
+#include "sngnn2d/sim/astar.hpp"
 #include "sngnn2d/sim/controller.hpp"
 #include "sngnn2d/sim/gmm.hpp"
 #include "sngnn2d/sim/metrics.hpp"
@@ -85,11 +87,14 @@ std::shared_ptr<const Engine> loadNavigationEngine(const std::filesystem::path& 
 
 /// Options of the control loop. Defaults are documented in docs/navigation.md.
 struct NavOptions {
-  SimOptions sim;                     ///< simulation step, robot limits, social force, ...
-  double control_rate_hz = 10.0;      ///< replanning rate [Hz]; (0, 1 / sim.dt_s]
-  double timeout_s = 60.0;            ///< [s]
-  double goal_tolerance_m = 0.3;      ///< [m]
-  double social_weight = 4.0;         ///< w in length * (1 + w * cost) [1]
+  SimOptions sim;                 ///< simulation step, robot limits, social force, ...
+  double control_rate_hz = 10.0;  ///< replanning rate [Hz]; (0, 1 / sim.dt_s]
+  double timeout_s = 60.0;        ///< [s]
+  double goal_tolerance_m = 0.3;  ///< [m]
+  double social_weight = 4.0;     ///< w in length * (1 + w * cost) [1]
+  /// How a cell's social cost becomes the cost in the step cost: length * (1 + w * m(cost))
+  /// (astar.hpp); linear (m(c) = c) by default.
+  StepCostMapping cost_mapping;
   double planner_resolution_m = 0.1;  ///< world planner grid [m/cell]
   double inflation_margin_m = 0.1;    ///< added to the robot radius for walls and objects [m]
   adapters::Interpolation interpolation = adapters::Interpolation::Bilinear;

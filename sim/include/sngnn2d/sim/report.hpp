@@ -54,10 +54,27 @@ BatchSummary summarize(const std::vector<EpisodeResult>& results);
 /// A Markdown table with one row per summary (header, then `| A | 50 | ... |`).
 std::string markdownTable(const std::vector<BatchSummary>& rows);
 
+/// The mean of `values` with its percentile bootstrap interval: `resamples` resamples of the
+/// values with replacement (indices drawn with sngnn2d::Rng(seed), so the interval is the same for
+/// a given seed on every machine), the mean of each, and the (1 - level) / 2 and (1 + level) / 2
+/// quantiles of those means (linear interpolation between order statistics). Empty values give
+/// NaN for all three.
+struct BootstrapInterval {
+  double mean = 0.0;
+  double lo = 0.0;
+  double hi = 0.0;
+  int n = 0;
+};
+/// @throws ConfigError when resamples < 1, level is not in (0, 1), or a value is not finite.
+BootstrapInterval bootstrapMean(const std::vector<double>& values, int resamples = 2000,
+                                double level = 0.95, std::uint64_t seed = 14);
+
 /// Paired comparison of method a against method b on the episodes (same scenario and seed) that
-/// both reached the goal: mean of (a - b) per metric (tau, d_t, CHC, si_i, si_p, si_r,
-/// si_p_walking, si_p_standing, ttc_lt1; a pair whose difference is not finite, such as an empty
-/// group, is left out of that metric) and how often a is lower, as Markdown.
+/// both reached the goal: per metric (tau, d_t, CHC, si_i, si_p, si_r, si_p_walking,
+/// si_p_standing, ttc_lt1; a pair whose difference is not finite, such as an empty group, is left
+/// out of that metric) the mean of (a - b) with its 95 % percentile bootstrap interval over the
+/// pairs (bootstrapMean, 2000 resamples, a seed per scenario and metric), shown as
+/// `+1.2 [0.4, 2.1]`, and how often a is lower / higher, as Markdown.
 std::string pairedComparison(const std::vector<EpisodeResult>& a,
                              const std::vector<EpisodeResult>& b);
 
@@ -130,6 +147,38 @@ RunOutput runSummary(const SummarySpec& spec, const SocialCostSource& method,
                      const NavOptions& options, const std::filesystem::path& out,
                      const RunProgress& progress = {});
 
+/// The social-weight sweep of navsim-report (docs/navigation.md, "Social-weight sweep"): every
+/// method at every weight and step-cost mapping on one scenario type, the report's episodes and
+/// seeds.
+struct SweepSpec {
+  std::string scenario = "C";   ///< a name of scenarioNames()
+  std::vector<double> weights;  ///< social weights; empty: no sweep; each finite and >= 0
+  std::vector<StepCostMapping> mappings{StepCostMapping{}};  ///< at least one when weights are set
+};
+
+/// One (method, mapping, weight) point of a sweep and its summary.
+struct SweepPoint {
+  std::string method;
+  std::string mapping;  ///< StepCostMapping::text()
+  double weight = 0.0;
+  BatchSummary summary;
+};
+
+/// The mean vertical distance (y - reference(x)) of `points` from the piecewise-linear curve
+/// through `reference` (sorted by x here; equal x are averaged), over the points whose x lies
+/// inside the reference's x range; `used` (when not null) receives how many did. NaN when the
+/// reference has fewer than two distinct x or no point falls inside its range.
+double meanGapToCurve(const std::vector<std::pair<double, double>>& reference,
+                      const std::vector<std::pair<double, double>>& points, int* used = nullptr);
+
+/// The Pareto view of a sweep: si_p (y) against d_t (x) of the points of one mapping, one
+/// polyline per method (plot.cpp's colours), each point labelled with its w; `reference`
+/// (may be empty) is drawn as a thin extra curve named `reference_name`.
+/// @throws FileError when the PNG cannot be written.
+void writeSweepPng(const std::vector<SweepPoint>& points, const std::vector<SweepPoint>& reference,
+                   const std::string& reference_name, const std::string& title,
+                   const std::filesystem::path& path);
+
 /// The full protocol (`sngnn2d navsim-report`).
 struct ReportSpec {
   std::vector<std::string> scenarios = scenarioNames();  ///< A, B, C and the walker scenarios
@@ -140,6 +189,7 @@ struct ReportSpec {
   WorldOptions world;
   std::string command;             ///< quoted in report.md; may be empty
   std::vector<std::string> notes;  ///< Markdown paragraphs after the command, in order
+  SweepSpec sweep;                 ///< optional: without weights the report has no sweep
 };
 
 /// Runs every method (in the given order) on every scenario type with the same seeds and writes
@@ -149,6 +199,12 @@ struct ReportSpec {
 /// sngnn2d - gmm-vel, sngnn2d - plain, gmm-vel - gmm, gmm-vel - plain, gmm - plain
 /// of the methods present, the plots) and
 /// `out`/plots/S<X>_seed<S+k>.png. `methods` may be empty (the report then has no tables).
+/// With spec.sweep.weights, also the sweep: every method at every weight and mapping on
+/// spec.sweep.scenario, a table per method and mapping, the Pareto view
+/// (`out`/sweep_<X>.png for the first mapping, `out`/sweep_<X>_<mapping>.png for the others) with
+/// each method's distance from gmm's curve, and the sweep's episodes in `out`/sweep.json (the
+/// episodes.json keys plus social_weight and cost_mapping). RunOutput::episodes holds the
+/// report's episodes only.
 /// @throws ConfigError for an unusable spec, an unknown scenario, a null method or unusable
 ///         options (nothing run, nothing written); FileError when an output cannot be written;
 ///         whatever an episode throws.
