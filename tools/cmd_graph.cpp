@@ -66,9 +66,9 @@ int runGraph(const GraphArgs& args) {
               << ", room 1, human " << g.num_humans << ", object " << g.num_objects << ", wall "
               << g.num_walls << "), " << g.numEdges() << " edges, " << g.num_features
               << " features per node\n";
-    for (int r = 0; r < kNumRelations; ++r) {
+    for (int r = 0; r < static_cast<int>(g.relations.size()); ++r) {
       if (g.relations[r].numEdges() == 0) continue;
-      std::cout << "  " << relationName(r) << ": " << g.relations[r].numEdges() << "\n";
+      std::cout << "  " << relationName(g.schema, r) << ": " << g.relations[r].numEdges() << "\n";
     }
   }
   return failed == 0 ? kExitOk : kExitSomeFailed;

@@ -13,6 +13,7 @@ void registerInfer(CLI::App& app, int& exit_code);
 void registerGraph(CLI::App& app, int& exit_code);
 void registerInitModel(CLI::App& app, int& exit_code);
 void registerInteractions(CLI::App& app, int& exit_code);
+void registerImportAuthors(CLI::App& app, int& exit_code);
 #ifdef SNGNN2D_HAVE_TRAINING
 void registerGenerate(CLI::App& app, int& exit_code);
 void registerBootstrap(CLI::App& app, int& exit_code);

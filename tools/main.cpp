@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   sngnn2d::cli::registerGraph(app, exit_code);
   sngnn2d::cli::registerInitModel(app, exit_code);
   sngnn2d::cli::registerInteractions(app, exit_code);
+  sngnn2d::cli::registerImportAuthors(app, exit_code);
 #ifdef SNGNN2D_HAVE_TRAINING
   sngnn2d::cli::registerGenerate(app, exit_code);
   sngnn2d::cli::registerBootstrap(app, exit_code);

@@ -37,6 +37,11 @@ constexpr const char* kRelationNames[kNumRelations] = {"human->room",
                                                        "grid from behind-left",
                                                        "grid from behind-right"};
 
+constexpr const char* kPaperRelationNames[kNumRelationsPaper] = {
+    "L",   "O",   "P",    "W",   "g_c",   "g_d",   "g_dle", "g_dri", "g_l", "g_le",
+    "g_o", "g_p", "g_ri", "g_u", "g_ule", "g_uri", "g_w",   "l_g",   "l_o", "l_p",
+    "l_w", "o_g", "o_l",  "o_p", "p_g",   "p_l",   "p_o",   "p_p",   "w_g", "w_l"};
+
 void addEdge(RelationEdges& rel, int src, int dst) {
   rel.pending.push_back((static_cast<std::uint64_t>(static_cast<std::uint32_t>(dst)) << 32) |
                         static_cast<std::uint32_t>(src));
@@ -70,6 +75,69 @@ void finalize(RelationEdges& rel) {
               1.0f / static_cast<float>(count));
   }
   p.clear();
+}
+
+// Paper schema: groups pending edges by destination keeping parallel edges (a pair listed twice
+// sends its message twice, as in the authors' graph); every edge gets `norm`.
+void finalizeSum(RelationEdges& rel, float norm) {
+  auto& p = rel.pending;
+  std::sort(p.begin(), p.end());
+  rel.dst.clear();
+  rel.offsets.clear();
+  rel.src.clear();
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const auto dst = static_cast<std::int32_t>(p[k] >> 32);
+    if (rel.dst.empty() || rel.dst.back() != dst) {
+      rel.dst.push_back(dst);
+      rel.offsets.push_back(static_cast<std::int32_t>(k));
+    }
+    rel.src.push_back(static_cast<std::int32_t>(p[k] & 0xffffffffu));
+  }
+  rel.offsets.push_back(static_cast<std::int32_t>(p.size()));
+  rel.norm.assign(p.size(), norm);
+  p.clear();
+}
+
+// Paper schema: the authors' lattice. The relation names where the destination lies relative to
+// the source cell: g_d sends (row, col) -> (row + 1, col).
+struct PaperLattice {
+  PaperRelation relation;
+  int di;  // destination row - source row
+  int dj;  // destination col - source col
+};
+constexpr PaperLattice kPaperLattice[9] = {
+    {PaperRelation::GridSelf, 0, 0},      {PaperRelation::GridRight, 0, 1},
+    {PaperRelation::GridUpRight, -1, 1},  {PaperRelation::GridLeft, 0, -1},
+    {PaperRelation::GridDownLeft, 1, -1}, {PaperRelation::GridDown, 1, 0},
+    {PaperRelation::GridDownRight, 1, 1}, {PaperRelation::GridUp, -1, 0},
+    {PaperRelation::GridUpLeft, -1, -1}};
+
+constexpr double kMaxWallPiecesPerEdgePaper = 128.0;
+
+// Paper schema: the authors' wall pieces, walking the polygon as listed (closed: the parser drops
+// the repeated closing point, so the last edge returns to the first point) without reorienting
+// it. An edge of length L gives int(L / max_len) + 1 pieces; f(midpoint, direction) per piece.
+template <typename F>
+void forEachPaperWallPiece(const std::vector<Point2>& room, double max_len, F&& f) {
+  const std::size_t n = room.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Point2& a = room[k];
+    const Point2& b = room[(k + 1) % n];
+    const double len = (b - a).norm();
+    // Clamped in double before the conversion, as forEachWallSegment does.
+    const double wanted = std::floor(len / max_len) + 1.0;
+    const int pieces = static_cast<int>(std::clamp(wanted, 1.0, kMaxWallPiecesPerEdgePaper));
+    if (pieces == 1) {
+      f(0.5 * (a + b), Point2(b - a));
+      continue;
+    }
+    const Point2 v = (b - a) / static_cast<double>(pieces);
+    for (int p = 0; p < pieces; ++p) {
+      const Point2 pa = a + static_cast<double>(p) * v;
+      const Point2 pb = a + static_cast<double>(p + 1) * v;
+      f(0.5 * (pa + pb), Point2(pb - pa));
+    }
+  }
 }
 
 // Calls f(midpoint, inward_normal, a, b) for each wall segment of a room polygon: the polygon
@@ -116,24 +184,41 @@ int numFeatures(GraphSchema schema) {
       return kNumFeatures;
     case GraphSchema::Dynamic:
       return kNumFeaturesDynamic;
+    case GraphSchema::Paper:
+      return kNumFeatures;
   }
   throw ConfigError("numFeatures: graph schema " + std::to_string(static_cast<int>(schema)) +
-                    " is unknown; this engine builds 1 (static) and 2 (dynamic)");
+                    " is unknown; this engine builds 1 (static), 2 (dynamic) and 3 (paper)");
+}
+
+int numRelations(GraphSchema schema) {
+  return schema == GraphSchema::Paper ? kNumRelationsPaper : kNumRelations;
 }
 
 bool isKnownGraphSchema(int value) {
   return value == static_cast<int>(GraphSchema::Static) ||
-         value == static_cast<int>(GraphSchema::Dynamic);
+         value == static_cast<int>(GraphSchema::Dynamic) ||
+         value == static_cast<int>(GraphSchema::Paper);
 }
 
 std::string toString(GraphSchema schema) {
-  return schema == GraphSchema::Dynamic ? "dynamic" : "static";
+  switch (schema) {
+    case GraphSchema::Dynamic:
+      return "dynamic";
+    case GraphSchema::Paper:
+      return "paper";
+    case GraphSchema::Static:
+      break;
+  }
+  return "static";
 }
 
 GraphSchema graphSchemaFromString(const std::string& name) {
   if (name == "static" || name == "1") return GraphSchema::Static;
   if (name == "dynamic" || name == "2") return GraphSchema::Dynamic;
-  throw ConfigError("graph schema '" + name + "' is not 'static' (1) or 'dynamic' (2)");
+  if (name == "paper" || name == "3") return GraphSchema::Paper;
+  throw ConfigError("graph schema '" + name +
+                    "' is not 'static' (1), 'dynamic' (2) or 'paper' (3)");
 }
 
 std::string describeGraphSchema(int value) {
@@ -145,6 +230,14 @@ std::string describeGraphSchema(int value) {
 
 const char* relationName(int relation) {
   return relation >= 0 && relation < kNumRelations ? kRelationNames[relation] : "unknown";
+}
+
+const char* paperRelationName(int relation) {
+  return relation >= 0 && relation < kNumRelationsPaper ? kPaperRelationNames[relation] : "unknown";
+}
+
+const char* relationName(GraphSchema schema, int relation) {
+  return schema == GraphSchema::Paper ? paperRelationName(relation) : relationName(relation);
 }
 
 void RelationEdges::clear() {
@@ -173,9 +266,10 @@ GraphBuilder::GraphBuilder(const GraphGeometry& geometry) : geometry_(geometry) 
   if (!isKnownGraphSchema(static_cast<int>(geometry_.schema))) {
     throw ConfigError(
         "GraphBuilder: schema = " + std::to_string(static_cast<int>(geometry_.schema)) +
-        " is unknown; this engine builds 1 (static) and 2 (dynamic)");
+        " is unknown; this engine builds 1 (static), 2 (dynamic) and 3 (paper)");
   }
   num_features_ = numFeatures(geometry_.schema);
+  grid_edges_.assign(static_cast<std::size_t>(numRelations(geometry_.schema)), RelationEdges{});
   if (!geometry_.with_grid) return;
   const int n = geometry_.grid_n;
   const auto nf = static_cast<std::size_t>(num_features_);
@@ -188,6 +282,30 @@ GraphBuilder::GraphBuilder(const GraphGeometry& geometry) : geometry_(geometry) 
       row[feature::kGrid + 0] = static_cast<float>(c.x() / geometry_.position_scale_m);
       row[feature::kGrid + 1] = static_cast<float>(c.y() / geometry_.position_scale_m);
     }
+  }
+  if (geometry_.schema == GraphSchema::Paper) {
+    // The grid centres in the authors' screen frame (x / p, -y / p with screen x = -100 y_robot
+    // [cm], screen y = -100 x_robot): robot-frame (-y / p, x / p).
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        float* row = &grid_features_[static_cast<std::size_t>(i * n + j) * nf];
+        const Point2 c = gridNodeCentre(i, j);
+        row[feature::kGrid + 0] = static_cast<float>(-c.y() / geometry_.position_scale_m + 0.0);
+        row[feature::kGrid + 1] = static_cast<float>(c.x() / geometry_.position_scale_m);
+      }
+    }
+    for (const PaperLattice& d : kPaperLattice) {
+      RelationEdges& rel = grid_edges_[static_cast<int>(d.relation)];
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          const int ti = i + d.di, tj = j + d.dj;
+          if (ti < 0 || ti >= n || tj < 0 || tj >= n) continue;
+          addEdge(rel, i * n + j, ti * n + tj);
+        }
+      }
+      finalizeSum(rel, 1.0f);
+    }
+    return;
   }
   // Lattice relations: the message comes from the neighbour at (i + di, j + dj).
   for (const LatticeOffset& d : kLattice) {
@@ -235,6 +353,7 @@ Graph GraphBuilder::build(const Scene& scene) const {
 }
 
 void GraphBuilder::build(const Scene& scene, Graph& g) const {
+  if (geometry_.schema == GraphSchema::Paper) return buildPaper(scene, g);
   const GraphGeometry& geo = geometry_;
   const int grid_nodes = geo.with_grid ? geo.grid_n * geo.grid_n : 0;
   int num_walls = 0;
@@ -258,6 +377,7 @@ void GraphBuilder::build(const Scene& scene, Graph& g) const {
   g.types.assign(g.num_nodes, NodeType::Grid);
   g.features.assign(static_cast<std::size_t>(g.num_nodes) * nf, 0.0f);
   if (grid_nodes > 0) std::copy(grid_features_.begin(), grid_features_.end(), g.features.begin());
+  g.relations.resize(kNumRelations);
   for (int r = 0; r < kNumRelations; ++r) {
     if (geo.with_grid && r >= static_cast<int>(Relation::GridSelf)) {
       g.relations[r] = grid_edges_[r];
@@ -352,6 +472,162 @@ void GraphBuilder::build(const Scene& scene, Graph& g) const {
   }
   for (int r = 0; r < kNumRelations; ++r) {
     if (!(geo.with_grid && r >= static_cast<int>(Relation::GridSelf))) finalize(g.relations[r]);
+  }
+}
+
+// The paper schema (docs/conventions.md, "The paper schema"; the authors' graph). The node order
+// is this engine's (grid, room, humans, objects, walls), not the authors' (who index humans and
+// objects by their JSON id): a permutation, which changes only the summation order. Features are
+// in the authors' screen frame: screen x [cm] = -100 y_robot, screen y [cm] = -100 x_robot, so
+// xPos / 500 = -y / 5 and -yPos / 500 = x / 5 with p = position_scale_m = 5 m.
+void GraphBuilder::buildPaper(const Scene& scene, Graph& g) const {
+  const GraphGeometry& geo = geometry_;
+  const int grid_nodes = geo.with_grid ? geo.grid_n * geo.grid_n : 0;
+  int num_walls = 0;
+  forEachPaperWallPiece(scene.room, geo.max_wall_segment_m,
+                        [&](const Point2&, const Point2&) { ++num_walls; });
+
+  g.grid_n = geo.with_grid ? geo.grid_n : 0;
+  g.schema = geo.schema;
+  g.num_features = num_features_;
+  const auto nf = static_cast<std::size_t>(num_features_);
+  g.room_node = grid_nodes;
+  g.first_human = g.room_node + 1;
+  g.num_humans = static_cast<int>(scene.humans.size());
+  g.first_object = g.first_human + g.num_humans;
+  g.num_objects = static_cast<int>(scene.objects.size());
+  g.first_wall = g.first_object + g.num_objects;
+  g.num_walls = num_walls;
+  g.num_nodes = g.first_wall + num_walls;
+
+  g.types.assign(g.num_nodes, NodeType::Grid);
+  g.features.assign(static_cast<std::size_t>(g.num_nodes) * nf, 0.0f);
+  if (grid_nodes > 0) std::copy(grid_features_.begin(), grid_features_.end(), g.features.begin());
+  g.relations.resize(kNumRelationsPaper);
+  for (int r = 0; r < kNumRelationsPaper; ++r) {
+    if (geo.with_grid && !grid_edges_[r].src.empty()) {
+      g.relations[r] = grid_edges_[r];
+    } else {
+      g.relations[r].clear();
+    }
+  }
+
+  const auto add = [&](PaperRelation r, int src, int dst) {
+    addEdge(g.relations[static_cast<int>(r)], src, dst);
+  };
+  const auto row = [&](int node) { return &g.features[static_cast<std::size_t>(node) * nf]; };
+  const auto setType = [&](int node, NodeType t) {
+    g.types[node] = t;
+    row(node)[feature::kType + static_cast<int>(t)] = 1.0f;
+  };
+  const double p = geo.position_scale_m;
+  // The authors' feature x and y of a robot-frame point (see above).
+  const auto fx = [&](const Point2& q) { return -q.y() / p + 0.0; };
+  const auto fy = [&](const Point2& q) { return q.x() / p; };
+  // Grounding: cx = int(xPos * n / A + n / 2), cy likewise from yPos, truncating toward zero as
+  // the authors' int() does, so up to one cell beyond the left and the ahead edge still lands in
+  // column or row 0. Row cy is this engine's i, column cx its j.
+  const double per_cm = geo.grid_n / (geo.area_m * 100.0);
+  const double half_n = geo.grid_n / 2.0;
+  const auto ground = [&](int node, const Point2& q, PaperRelation to_grid,
+                          PaperRelation from_grid) {
+    if (!geo.with_grid) return;
+    const double x_cm = -100.0 * q.y(), y_cm = -100.0 * q.x();
+    const double tx = std::trunc(x_cm * per_cm + half_n);
+    const double ty = std::trunc(y_cm * per_cm + half_n);
+    if (!(tx >= 0 && tx < geo.grid_n && ty >= 0 && ty < geo.grid_n)) return;
+    const int cell = static_cast<int>(ty) * geo.grid_n + static_cast<int>(tx);
+    add(from_grid, cell, node);
+    add(to_grid, node, cell);
+  };
+
+  setType(g.room_node, NodeType::Room);
+  const double h = g.num_humans / geo.count_scale;
+  row(g.room_node)[feature::kRoom + 0] = static_cast<float>(h);
+  row(g.room_node)[feature::kRoom + 1] = static_cast<float>(h * h);
+  add(PaperRelation::RoomSelf, g.room_node, g.room_node);
+
+  // Headings: t = SocNav1 orientation = -yaw, features (sin t, cos t).
+  for (int k = 0; k < g.num_humans; ++k) {
+    const Human& hu = scene.humans[k];
+    const int node = g.first_human + k;
+    const Point2 q(hu.x, hu.y);
+    setType(node, NodeType::Human);
+    float* r = row(node);
+    r[feature::kHuman + 0] = static_cast<float>(fx(q));
+    r[feature::kHuman + 1] = static_cast<float>(fy(q));
+    r[feature::kHuman + 2] = static_cast<float>(std::sin(-hu.yaw));
+    r[feature::kHuman + 3] = static_cast<float>(std::cos(-hu.yaw));
+    add(PaperRelation::HumanToRoom, node, g.room_node);
+    add(PaperRelation::RoomToHuman, g.room_node, node);
+    add(PaperRelation::HumanSelf, node, node);
+    ground(node, q, PaperRelation::HumanToGrid, PaperRelation::GridToHuman);
+  }
+  for (int k = 0; k < g.num_objects; ++k) {
+    const Object& ob = scene.objects[k];
+    const int node = g.first_object + k;
+    const Point2 q(ob.x, ob.y);
+    setType(node, NodeType::Object);
+    float* r = row(node);
+    r[feature::kObject + 0] = static_cast<float>(fx(q));
+    r[feature::kObject + 1] = static_cast<float>(fy(q));
+    r[feature::kObject + 2] = static_cast<float>(std::sin(-ob.yaw));
+    r[feature::kObject + 3] = static_cast<float>(std::cos(-ob.yaw));
+    add(PaperRelation::ObjectToRoom, node, g.room_node);
+    add(PaperRelation::RoomToObject, g.room_node, node);
+    add(PaperRelation::ObjectSelf, node, node);
+    ground(node, q, PaperRelation::ObjectToGrid, PaperRelation::GridToObject);
+  }
+  int wall = g.first_wall;
+  forEachPaperWallPiece(scene.room, geo.max_wall_segment_m,
+                        [&](const Point2& mid, const Point2& d) {
+                          const int node = wall++;
+                          setType(node, NodeType::Wall);
+                          // a = atan2(d_x, d_y) of the screen direction: d_x = -100 d.y, d_y = -100
+                          // d.x.
+                          const double a = std::atan2(-d.y(), -d.x());
+                          float* r = row(node);
+                          r[feature::kWall + 0] = static_cast<float>(fx(mid));
+                          r[feature::kWall + 1] = static_cast<float>(fy(mid));
+                          r[feature::kWall + 2] = static_cast<float>(std::sin(a));
+                          r[feature::kWall + 3] = static_cast<float>(std::cos(a));
+                          add(PaperRelation::WallToRoom, node, g.room_node);
+                          add(PaperRelation::RoomToWall, g.room_node, node);
+                          add(PaperRelation::WallSelf, node, node);
+                          ground(node, mid, PaperRelation::WallToGrid, PaperRelation::GridToWall);
+                        });
+
+  const auto nodeOf = [&](EntityId id) -> int {
+    for (int k = 0; k < g.num_humans; ++k)
+      if (scene.humans[k].id == id) return g.first_human + k;
+    for (int k = 0; k < g.num_objects; ++k)
+      if (scene.objects[k].id == id) return g.first_object + k;
+    return -1;
+  };
+  // Each link a -> b and b -> a, a pair listed twice twice. Object-object links have no relation.
+  for (const Interaction& it : scene.interactions) {
+    const int a = nodeOf(it.a), b = nodeOf(it.b);
+    if (a < 0 || b < 0 || a == b) continue;
+    const bool ha = g.types[a] == NodeType::Human, hb = g.types[b] == NodeType::Human;
+    if (ha && hb) {
+      add(PaperRelation::HumanToHuman, a, b);
+      add(PaperRelation::HumanToHuman, b, a);
+    } else if (ha || hb) {
+      const int human = ha ? a : b, object = ha ? b : a;
+      add(PaperRelation::HumanToObject, human, object);
+      add(PaperRelation::ObjectToHuman, object, human);
+    }
+  }
+  const auto inverse = [](int count) {
+    return count > 0 ? 1.0f / static_cast<float>(count) : 1.0f;
+  };
+  for (int r = 0; r < kNumRelationsPaper; ++r) {
+    if (geo.with_grid && !grid_edges_[r].src.empty()) continue;  // the lattice, copied above
+    float norm = 1.0f;
+    if (r == static_cast<int>(PaperRelation::HumanToRoom)) norm = inverse(g.num_humans);
+    if (r == static_cast<int>(PaperRelation::ObjectToRoom)) norm = inverse(g.num_objects);
+    if (r == static_cast<int>(PaperRelation::WallToRoom)) norm = inverse(g.num_walls);
+    finalizeSum(g.relations[r], norm);
   }
 }
 

@@ -92,11 +92,13 @@ void Model::check() const {
   if (!isKnownGraphSchema(h.graph_schema)) {
     fail("graph_schema = " + std::to_string(h.graph_schema) + " is unknown (input width " +
          (h.gnn_widths.empty() ? std::string("none") : std::to_string(h.gnn_widths.front())) +
-         "): this engine builds " + describeGraphSchema(1) + " and " + describeGraphSchema(2));
+         "): this engine builds " + describeGraphSchema(1) + ", " + describeGraphSchema(2) +
+         " and " + describeGraphSchema(3));
   }
-  if (h.num_relations != kNumRelations) {
-    fail("num_relations = " + std::to_string(h.num_relations) + ", this engine has " +
-         std::to_string(kNumRelations));
+  const int relations = numRelations(static_cast<GraphSchema>(h.graph_schema));
+  if (h.num_relations != relations) {
+    fail("num_relations = " + std::to_string(h.num_relations) + ", graph_schema " +
+         describeGraphSchema(h.graph_schema) + " has " + std::to_string(relations));
   }
   if (h.num_bases < 1 || h.num_bases > 256)
     fail("num_bases = " + std::to_string(h.num_bases) + " is not in [1, 256]");

@@ -172,11 +172,15 @@ ModelHeader headerFromJson(const json& j) {
 
 }  // namespace
 
+std::uint32_t formatVersionFor(const ModelHeader& header) {
+  return header.graph_schema == static_cast<int>(GraphSchema::Paper) ? 2u : 1u;
+}
+
 std::vector<std::uint8_t> saveModelToBytes(const Model& model) {
   model.check();
   ByteWriter out;
   out.raw(kMagic, sizeof kMagic);
-  out.u32(kModelFormatVersion);
+  out.u32(formatVersionFor(model.header));
   const std::string header = headerToJson(model.header).dump();
   if (header.size() > kMaxModelHeaderBytes)
     throw ConfigError("saveModel: header of " + std::to_string(header.size()) +
@@ -217,9 +221,10 @@ Model loadModelFromBytes(const std::vector<std::uint8_t>& bytes) {
   Reader body(std::span(bytes.data(), bytes.size() - 4), "loadModel: file");
   body.bytes(8, "magic");
   const std::uint32_t version = body.u32("version");
-  if (version != kModelFormatVersion) {
+  if (version < kMinModelFormatVersion || version > kModelFormatVersion) {
     throw ModelFileError("loadModel: format version " + std::to_string(version) +
-                         ", this engine reads version " + std::to_string(kModelFormatVersion));
+                         ", this engine reads versions " + std::to_string(kMinModelFormatVersion) +
+                         " to " + std::to_string(kModelFormatVersion));
   }
   Reader tail(std::span(bytes.data() + bytes.size() - 4, 4), "loadModel: file");
   const std::uint32_t stored_crc = tail.u32("checksum");
@@ -294,6 +299,12 @@ Model loadModelFromBytes(const std::vector<std::uint8_t>& bytes) {
   if (body.remaining() != 0) {
     throw ModelFileError("loadModel: " + std::to_string(body.remaining()) +
                          " unexpected bytes after the last tensor");
+  }
+  if (version < formatVersionFor(model.header)) {
+    throw ModelFileError("loadModel: format version " + std::to_string(version) +
+                         " cannot hold graph_schema " +
+                         describeGraphSchema(model.header.graph_schema) + ", which needs version " +
+                         std::to_string(formatVersionFor(model.header)));
   }
   try {
     model.check();

@@ -16,7 +16,7 @@ Model initRandomModel(const ArchitectureOptions& arch, std::uint64_t seed) {
   h.version = "untrained-seed-" + std::to_string(seed);
   h.trained = false;
   h.seed = seed;
-  h.num_relations = kNumRelations;
+  h.num_relations = numRelations(arch.schema);
   h.num_bases = arch.num_bases;
   h.graph_schema = static_cast<int>(arch.schema);
   h.gnn_widths.push_back(numFeatures(arch.schema));

@@ -5,6 +5,7 @@
 // widths. No trained model is needed here (the shipped static model is used when present).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -73,9 +74,11 @@ TEST(GraphSchema, NamesAndWidths) {
   EXPECT_EQ(numFeatures(GraphSchema::Dynamic), 23);
   EXPECT_EQ(graphSchemaFromString("dynamic"), GraphSchema::Dynamic);
   EXPECT_EQ(graphSchemaFromString("1"), GraphSchema::Static);
-  EXPECT_THROW(graphSchemaFromString("3"), ConfigError);
+  EXPECT_EQ(graphSchemaFromString("3"), GraphSchema::Paper);
+  EXPECT_THROW(graphSchemaFromString("4"), ConfigError);
   EXPECT_FALSE(isKnownGraphSchema(0));
-  EXPECT_FALSE(isKnownGraphSchema(3));
+  EXPECT_TRUE(isKnownGraphSchema(3));
+  EXPECT_FALSE(isKnownGraphSchema(4));
   EXPECT_EQ(describeGraphSchema(2), "2 (dynamic, 23 node features)");
 }
 
@@ -156,18 +159,19 @@ TEST(GraphSchema, ADynamicModelRoundTripsAndReadsVelocities) {
 
 TEST(GraphSchema, AnUnknownSchemaIsRefusedNamingFileSchemaAndWidths) {
   const auto bytes = editHeader(saveModelToBytes(initRandomModel({}, 1)),
-                                [](nlohmann::json& h) { h["graph_schema"] = 3; });
+                                [](nlohmann::json& h) { h["graph_schema"] = 4; });
   const auto path = writeTemp("unknown.model", bytes);
   try {
     loadModel(path);
-    ADD_FAILURE() << "loaded a model of graph schema 3";
+    ADD_FAILURE() << "loaded a model of graph schema 4";
   } catch (const ModelFileError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find(path.string()), std::string::npos) << m;
-    EXPECT_NE(m.find("graph_schema = 3 is unknown"), std::string::npos) << m;
+    EXPECT_NE(m.find("graph_schema = 4 is unknown"), std::string::npos) << m;
     EXPECT_NE(m.find("input width 21"), std::string::npos) << m;
     EXPECT_NE(m.find("1 (static, 21 node features)"), std::string::npos) << m;
     EXPECT_NE(m.find("2 (dynamic, 23 node features)"), std::string::npos) << m;
+    EXPECT_NE(m.find("3 (paper, 21 node features)"), std::string::npos) << m;
   }
   std::filesystem::remove(path);
 }
@@ -214,6 +218,138 @@ TEST(GraphSchema, TheEngineRefusesAGraphOfTheOtherSchema) {
   }
   EXPECT_THROW(stat.forward(dynamic_graph, out), ConfigError);
 }
+
+// ---- Graph schema 3, "paper": the authors' graph (docs/conventions.md, "Graph schema 3"). The
+// authors' checkpoint against their maps is tests/tools/test_authors_import.cpp; these are the
+// rules one by one, without their data.
+namespace paper {
+
+GraphGeometry geometry() {
+  GraphGeometry g;
+  g.schema = GraphSchema::Paper;
+  g.position_scale_m = 5.0;
+  g.count_scale = 1.0;
+  return g;
+}
+const RelationEdges& rel(const Graph& g, PaperRelation r) {
+  return g.relations[static_cast<int>(r)];
+}
+
+TEST(PaperSchema, NamesCountsAndTheLattice) {
+  EXPECT_EQ(graphSchemaFromString("paper"), GraphSchema::Paper);
+  EXPECT_EQ(graphSchemaFromString("3"), GraphSchema::Paper);
+  EXPECT_EQ(numFeatures(GraphSchema::Paper), 21);
+  EXPECT_EQ(numRelations(GraphSchema::Paper), 30);
+  EXPECT_EQ(numRelations(GraphSchema::Static), kNumRelations);
+  EXPECT_STREQ(paperRelationName(0), "L");
+  EXPECT_STREQ(paperRelationName(static_cast<int>(PaperRelation::GridDownLeft)), "g_dle");
+  EXPECT_STREQ(paperRelationName(29), "w_l");
+  const Graph g = GraphBuilder(geometry()).build(Scene{});
+  ASSERT_EQ(g.relations.size(), 30u);
+  EXPECT_EQ(rel(g, PaperRelation::GridSelf).numEdges(), 324u);
+  for (auto r : {PaperRelation::GridRight, PaperRelation::GridLeft, PaperRelation::GridUp,
+                 PaperRelation::GridDown})
+    EXPECT_EQ(rel(g, r).numEdges(), 306u) << paperRelationName(static_cast<int>(r));
+  for (auto r : {PaperRelation::GridUpRight, PaperRelation::GridUpLeft,
+                 PaperRelation::GridDownRight, PaperRelation::GridDownLeft})
+    EXPECT_EQ(rel(g, r).numEdges(), 289u) << paperRelationName(static_cast<int>(r));
+  // g_d sends (row, col) -> (row + 1, col): cell 0's message reaches cell 18.
+  const RelationEdges& d = rel(g, PaperRelation::GridDown);
+  ASSERT_EQ(d.dst.front(), 18);
+  EXPECT_EQ(d.src[d.offsets[0]], 0);
+  // The empty scene: the room node with its typed self edge only; no wall, no grounding.
+  EXPECT_EQ(g.num_nodes, 325);
+  EXPECT_EQ(rel(g, PaperRelation::RoomSelf).numEdges(), 1u);
+}
+
+TEST(PaperSchema, GroundingTruncatesTowardZeroAndSumsSharedCells) {
+  Scene s;
+  // Screen x = -100 y [cm]. y = 4.1 m is screen x = -410 cm, beyond the left edge by less than a
+  // cell: int(-410 * 0.0225 + 9) = int(-0.225) = 0, column 0. y = -4.0 m is screen x = 400 cm:
+  // int(18) = 18, not grounded.
+  s.humans = {{1, 0.0, 4.1, 0.0}, {2, 0.0, -4.0, 0.0}, {3, -0.01, 4.1, 0.5}};
+  s.interactions = {{1, 3}, {3, 1}};  // listed twice: both kept
+  const Graph g = GraphBuilder(geometry()).build(s);
+  const RelationEdges& pg = rel(g, PaperRelation::HumanToGrid);
+  ASSERT_EQ(pg.numEdges(), 2u);  // humans 1 and 3, in the same cell
+  ASSERT_EQ(pg.dst.size(), 1u);
+  // Screen y = -100 x: x = 0 and x = -0.01 (y_s = 1 cm) are both in row int(9.0225) = 9.
+  EXPECT_EQ(pg.dst[0], 9 * 18 + 0);
+  EXPECT_EQ(pg.norm, (std::vector<float>{1.0f, 1.0f}));  // summed, not averaged
+  EXPECT_EQ(rel(g, PaperRelation::GridToHuman).numEdges(), 2u);
+  EXPECT_EQ(rel(g, PaperRelation::HumanToHuman).numEdges(), 4u);
+  EXPECT_EQ(rel(g, PaperRelation::HumanSelf).numEdges(), 3u);
+  const RelationEdges& pl = rel(g, PaperRelation::HumanToRoom);
+  ASSERT_EQ(pl.numEdges(), 3u);
+  for (float n : pl.norm) EXPECT_EQ(n, 1.0f / 3.0f);
+  // Features: x_s / 5 m, -y_s / 5 m, sin t, cos t with t = -yaw; room H, H^2.
+  const float* h3 = &g.features[static_cast<std::size_t>(g.first_human + 2) * 21];
+  EXPECT_FLOAT_EQ(h3[feature::kHuman + 0], -4.1f / 5.0f);
+  EXPECT_FLOAT_EQ(h3[feature::kHuman + 1], -0.01f / 5.0f);
+  EXPECT_FLOAT_EQ(h3[feature::kHuman + 2], static_cast<float>(std::sin(-0.5)));
+  EXPECT_FLOAT_EQ(h3[feature::kHuman + 3], static_cast<float>(std::cos(0.5)));
+  const float* room = &g.features[static_cast<std::size_t>(g.room_node) * 21];
+  EXPECT_EQ(room[feature::kRoom + 0], 3.0f);
+  EXPECT_EQ(room[feature::kRoom + 1], 9.0f);
+}
+
+TEST(PaperSchema, WallPiecesAreGroundedAtTheirMidpointOnly) {
+  Scene s;
+  // A 4 m x 2 m room: edges of 400 cm give int(1) + 1 = 2 pieces, edges of 200 cm one.
+  s.room = {{2.0, 1.0}, {2.0, -3.0}, {0.0, -3.0}, {0.0, 1.0}};
+  const Graph g = GraphBuilder(geometry()).build(s);
+  EXPECT_EQ(g.num_walls, 2 + 1 + 2 + 1);
+  EXPECT_EQ(rel(g, PaperRelation::WallToGrid).numEdges(), 6u);
+  EXPECT_EQ(rel(g, PaperRelation::WallSelf).numEdges(), 6u);
+  for (float n : rel(g, PaperRelation::WallToRoom).norm) EXPECT_EQ(n, 1.0f / 6.0f);
+  // First piece: (2, 1) -> (2, -1), midpoint (2, 0); screen direction d = (-100 dy, -100 dx) =
+  // (200, 0): a = atan2(200, 0) = pi / 2.
+  const float* w = &g.features[static_cast<std::size_t>(g.first_wall) * 21];
+  EXPECT_FLOAT_EQ(w[feature::kWall + 0], 0.0f);
+  EXPECT_FLOAT_EQ(w[feature::kWall + 1], 2.0f / 5.0f);
+  EXPECT_FLOAT_EQ(w[feature::kWall + 2], 1.0f);
+  EXPECT_NEAR(w[feature::kWall + 3], 0.0f, 1e-7f);
+}
+
+TEST(PaperSchema, AModelOfSchema3RoundTripsAsFormatVersion2) {
+  ArchitectureOptions arch;
+  arch.schema = GraphSchema::Paper;
+  const Model m = initRandomModel(arch, 7);
+  EXPECT_EQ(m.header.num_relations, 30);
+  const auto bytes = saveModelToBytes(m);
+  EXPECT_EQ(bytes[8], 2u);
+  const Model back = loadModelFromBytes(bytes);
+  EXPECT_EQ(back.header.graph_schema, 3);
+  // The engine runs it on a paper graph (the per-relation path).
+  const Engine engine{Model(back)};
+  const MapF map = engine.infer(walkerScene());
+  EXPECT_TRUE(map.allFinite());
+  // A version-1 file cannot hold schema 3: refused on the version.
+  auto v1 = bytes;
+  v1[8] = 1;
+  const std::uint32_t crc = crc32(v1.data(), v1.size() - 4);
+  for (int k = 0; k < 4; ++k) v1[v1.size() - 4 + k] = static_cast<std::uint8_t>(crc >> (8 * k));
+  try {
+    (void)loadModelFromBytes(v1);
+    FAIL() << "a version-1 file of schema 3 loaded";
+  } catch (const ModelFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs version 2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PaperSchema, ShippedModelFilesAreWrittenBackByteForByte) {
+  for (const char* name : {"sngnn2d.model", "sngnn1d.model", "sngnn2d-dynamic.model"}) {
+    const auto path = std::filesystem::path(SNGNN2D_SOURCE_DIR) / "models" / name;
+    if (!std::filesystem::exists(path)) continue;
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                          std::istreambuf_iterator<char>());
+    EXPECT_EQ(bytes[8], 1u) << name;
+    EXPECT_EQ(saveModelToBytes(loadModelFromBytes(bytes)), bytes) << name;
+  }
+}
+
+}  // namespace paper
 
 }  // namespace
 }  // namespace sngnn2d

@@ -136,9 +136,12 @@ TEST(ModelFile, WrongMagicSaysItIsNotAModelFile) {
 
 TEST(ModelFile, OtherVersionNamesBothVersions) {
   const Parts p = partsOf(smallModel());
-  const std::string err = loadError(rawFile(p.header, p.tensors, 2));
-  EXPECT_NE(err.find("version 2"), std::string::npos) << err;
-  EXPECT_NE(err.find("version 1"), std::string::npos) << err;
+  // Versions 1 and 2 are read (2 adds graph schema 3, model.hpp); 3 is not.
+  const std::string err = loadError(rawFile(p.header, p.tensors, 3));
+  EXPECT_NE(err.find("version 3"), std::string::npos) << err;
+  EXPECT_NE(err.find("versions 1 to 2"), std::string::npos) << err;
+  // A schema-1 model in a version-2 file loads (the layout is the same).
+  EXPECT_EQ(loadError(rawFile(p.header, p.tensors, 2)), "");
 }
 
 TEST(ModelFile, HeaderThatIsNotJsonIsRejected) {

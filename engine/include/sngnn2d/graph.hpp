@@ -21,6 +21,7 @@ using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::
 enum class GraphSchema : int {
   Static = 1,   ///< 21 features; no velocities (SocNav1's static scenes; the shipped models)
   Dynamic = 2,  ///< 23 features: the static ones, then each human's robot-frame vx, vy
+  Paper = 3,  ///< the authors' graph (gnns4hri/sngnn2d): 21 features, 30 relations (PaperRelation)
 };
 /// Features per node of the static schema: type one-hot (5) | human (4) | object (4) | room (2) |
 /// wall (4) | grid (2).
@@ -41,13 +42,16 @@ inline constexpr int kGrid = 19;
 inline constexpr int kHumanVelocity = 21;  ///< dynamic schema only: vx / u, vy / u
 }  // namespace feature
 
-/// Node features of a schema: 21 (static) or 23 (dynamic).
+/// Node features of a schema: 21 (static, paper) or 23 (dynamic).
 int numFeatures(GraphSchema schema);
-/// True for the header values this engine builds (1 and 2).
+/// Relations of a schema: kNumRelations (static, dynamic) or kNumRelationsPaper (paper).
+int numRelations(GraphSchema schema);
+/// True for the header values this engine builds (1, 2 and 3).
 bool isKnownGraphSchema(int value);
-/// "static" or "dynamic".
+/// "static", "dynamic" or "paper".
 std::string toString(GraphSchema schema);
-/// "static" / "1" or "dynamic" / "2". @throws ConfigError naming the value otherwise.
+/// "static" / "1", "dynamic" / "2" or "paper" / "3". @throws ConfigError naming the value
+/// otherwise.
 GraphSchema graphSchemaFromString(const std::string& name);
 /// "1 (static, 21 node features)": for messages.
 std::string describeGraphSchema(int value);
@@ -102,8 +106,51 @@ inline constexpr LatticeOffset kLattice[9] = {{Relation::GridSelf, 0, 0},
 /// The lattice relations are the last ones, from this index on.
 inline constexpr int kFirstLatticeRelation = static_cast<int>(Relation::GridSelf);
 
-/// A short name such as "human->room", for printing.
+/// A short name such as "human->room", for printing (schemas 1 and 2).
 const char* relationName(int relation);
+
+/// The paper schema's 30 relations (docs/conventions.md, "The paper schema"): the authors' names
+/// sorted by code point, which is the order of the first index of their `layers.l.weight`.
+/// Entity relations read <source>_<destination>; grid relations name where the destination lies
+/// relative to the source cell (u row - 1, d row + 1, le col - 1, ri col + 1). GridToRoom and
+/// RoomToGrid exist in the authors' list but no graph has them.
+enum class PaperRelation : std::uint8_t {
+  RoomSelf = 0,   // L
+  ObjectSelf,     // O
+  HumanSelf,      // P
+  WallSelf,       // W
+  GridSelf,       // g_c
+  GridDown,       // g_d: (row, col) -> (row + 1, col)
+  GridDownLeft,   // g_dle
+  GridDownRight,  // g_dri
+  GridToRoom,     // g_l (never created)
+  GridLeft,       // g_le
+  GridToObject,   // g_o
+  GridToHuman,    // g_p
+  GridRight,      // g_ri
+  GridUp,         // g_u
+  GridUpLeft,     // g_ule
+  GridUpRight,    // g_uri
+  GridToWall,     // g_w
+  RoomToGrid,     // l_g (never created)
+  RoomToObject,   // l_o
+  RoomToHuman,    // l_p
+  RoomToWall,     // l_w
+  ObjectToGrid,   // o_g
+  ObjectToRoom,   // o_l, norm 1 / O
+  ObjectToHuman,  // o_p
+  HumanToGrid,    // p_g
+  HumanToRoom,    // p_l, norm 1 / H
+  HumanToObject,  // p_o
+  HumanToHuman,   // p_p
+  WallToGrid,     // w_g
+  WallToRoom,     // w_l, norm 1 / Wn
+};
+inline constexpr int kNumRelationsPaper = 30;
+/// The authors' name of a paper relation ("L", "g_dle", "p_l", ...), or "unknown".
+const char* paperRelationName(int relation);
+/// Relation names of a schema, for printing: relationName() or paperRelationName().
+const char* relationName(GraphSchema schema, int relation);
 
 /// Edges of one relation, grouped by destination (compressed sparse rows).
 struct RelationEdges {
@@ -130,7 +177,8 @@ struct Graph {
   int first_wall = 0, num_walls = 0;
   std::vector<NodeType> types;
   std::vector<float> features;  ///< num_nodes x num_features, row-major
-  std::array<RelationEdges, kNumRelations> relations;
+  /// numRelations(schema) entries: the schema's relation index is the model's.
+  std::vector<RelationEdges> relations = std::vector<RelationEdges>(kNumRelations);
 
   Eigen::Map<const RowMatrixXf> featureMatrix() const {
     return {features.data(), num_nodes, num_features};
@@ -166,14 +214,17 @@ class GraphBuilder {
   Point2 gridNodeCentre(int i, int j) const;
   /// The grid cell (i, j) containing robot-frame point p, or {-1, -1} outside the grid square.
   std::array<int, 2> gridCellOf(const Point2& p) const;
-  /// Wall segments (midpoint, inward unit normal) of a room polygon, as the graph has them.
+  /// Wall segments (midpoint, inward unit normal) of a room polygon, as the graph has them
+  /// (schemas 1 and 2).
   std::vector<std::array<Point2, 2>> wallSegments(const std::vector<Point2>& room) const;
 
  private:
+  void buildPaper(const Scene& scene, Graph& g) const;
+
   GraphGeometry geometry_;
-  int num_features_ = kNumFeatures;                      // numFeatures(geometry_.schema)
-  std::vector<float> grid_features_;                     // grid_n^2 x num_features_
-  std::array<RelationEdges, kNumRelations> grid_edges_;  // only the grid-grid relations
+  int num_features_ = kNumFeatures;        // numFeatures(geometry_.schema)
+  std::vector<float> grid_features_;       // grid_n^2 x num_features_
+  std::vector<RelationEdges> grid_edges_;  // numRelations(schema); only the grid-grid relations
 };
 
 }  // namespace sngnn2d

@@ -1,6 +1,12 @@
 // SNGNN model: architecture header plus float32 tensors, and the model file format.
 //
-// ## File format (version 1), all integers little-endian
+// ## File format (versions 1 and 2), all integers little-endian
+//
+// Version 2 has the layout of version 1; it adds graph_schema 3 (paper), whose models have
+// num_relations = 30 (PaperRelation, graph.hpp). saveModel writes the lowest version that holds
+// the model (formatVersionFor): 1 for schemas 1 and 2, so their files stay byte for byte what they
+// were and older engines still read them; 2 for schema 3, which an engine that reads only version
+// 1 refuses on the version rather than on the schema.
 //
 //   offset  size  field
 //   0       8     magic "SNGNNMDL"
@@ -24,8 +30,12 @@
 //   deconv.<d>.weight [Cin, Cout, k, k]   as PyTorch's ConvTranspose2d
 //   deconv.<d>.bias   [Cout]
 // Header key `graph_schema` (GraphSchema in graph.hpp): 1 static (21 node features), 2 dynamic
-// (23: human velocities too); a header without it is schema 1. gnn_widths[0] must be the
-// schema's feature count.
+// (23: human velocities too), 3 paper (the authors' graph: 21 features, 30 relations); a header
+// without it is schema 1. gnn_widths[0] must be the schema's feature count and num_relations its
+// relation count (numRelations). The widths may change from layer to layer (the authors' network:
+// 21 -> 25 -> 23 -> 22 -> 21 -> 20 -> 19 -> 18 -> 17). A model whose relation matrices are not
+// shared through bases (the authors' checkpoint) is written with num_bases = num_relations,
+// basis = the matrices W_r and coeff = the identity, which composes to W_r exactly.
 // The loader checks the magic, version, lengths, CRC, that every tensor the header implies is
 // present exactly once with its shape, and that nothing else is; it names what it expected and
 // what it found.
@@ -43,7 +53,10 @@
 
 namespace sngnn2d {
 
-inline constexpr std::uint32_t kModelFormatVersion = 1;
+/// Newest format version this engine reads and writes.
+inline constexpr std::uint32_t kModelFormatVersion = 2;
+/// Oldest format version this engine reads.
+inline constexpr std::uint32_t kMinModelFormatVersion = 1;
 inline constexpr std::uint32_t kMaxModelHeaderBytes = 64u * 1024u;
 inline constexpr std::uint32_t kMaxModelTensors = 256;
 inline constexpr std::uint32_t kMaxTensorElements = 16u * 1024u * 1024u;
@@ -88,8 +101,8 @@ struct ModelHeader {
   std::string version = "0";          ///< model version string (e.g. a date or training run id)
   bool trained = false;               ///< false for init-model output: never pretend it is trained
   std::uint64_t seed = 0;             ///< seed of the initialisation or training run
-  int graph_schema = kGraphSchemaVersion;  ///< a GraphSchema value: 1 static, 2 dynamic
-  int num_relations = 0;                   ///< must equal the engine's relation count
+  int graph_schema = kGraphSchemaVersion;  ///< a GraphSchema value: 1 static, 2 dynamic, 3 paper
+  int num_relations = 0;                   ///< must equal numRelations(graph_schema)
   int num_bases = 8;                       ///< basis matrices per R-GCN layer
   std::vector<int> gnn_widths;             ///< input features first, then each layer's output width
   Activation hidden_activation = Activation::Elu;      ///< between R-GCN layers
@@ -150,6 +163,9 @@ Model initRandomModel(const ArchitectureOptions& arch, std::uint64_t seed);
 /// the header.
 /// Every GraphBuilder that feeds a model must be made from this.
 GraphGeometry graphGeometryOf(const ModelHeader& header);
+
+/// The format version saveModel writes for a header: 1, or 2 for graph_schema 3.
+std::uint32_t formatVersionFor(const ModelHeader& header);
 
 /// @throws ModelFileError naming what was expected and what was found.
 Model loadModel(const std::filesystem::path& path);
