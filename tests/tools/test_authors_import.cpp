@@ -10,13 +10,20 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <string>
+#include <tuple>
 #include <vector>
+#if SNGNN2D_HAVE_ZLIB
+#include <zlib.h>
+#endif
 
 #include "authors_import.hpp"
+#include "sngnn2d/base/byte_io.hpp"
 #include "sngnn2d/base/file_io.hpp"
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/errors.hpp"
+#include "sngnn2d/graph.hpp"
 #include "sngnn2d/socnav1.hpp"
 
 namespace sngnn2d {
@@ -108,6 +115,130 @@ TEST(AuthorsImport, ReproducesTheReferenceMapsWithin1e5) {
   EXPECT_EQ(off, 0);
   EXPECT_LE(worst, 1e-5);
 }
+
+#if SNGNN2D_HAVE_ZLIB
+// The arrays of an .npz (a zip of deflated .npy files, as numpy.savez_compressed writes it).
+struct NpyArray {
+  std::string descr;  // "<f4", "<i4", "|i1"
+  std::vector<std::uint8_t> data;
+};
+std::uint32_t le32(const std::uint8_t* p) {
+  return p[0] | (p[1] << 8) | (p[2] << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
+std::uint16_t le16(const std::uint8_t* p) {
+  return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
+}
+std::map<std::string, NpyArray> readNpz(const std::filesystem::path& path) {
+  const auto z = readFileBytes(path);
+  std::size_t eocd = z.size() - 22;
+  while (eocd > 0 && le32(&z[eocd]) != 0x06054b50u) --eocd;
+  std::map<std::string, NpyArray> out;
+  std::size_t p = le32(&z[eocd + 16]);
+  for (int k = 0, n = le16(&z[eocd + 10]); k < n; ++k) {
+    const std::uint16_t method = le16(&z[p + 10]);
+    const std::uint32_t csize = le32(&z[p + 20]), usize = le32(&z[p + 24]);
+    const std::size_t name_len = le16(&z[p + 28]), local = le32(&z[p + 42]);
+    std::string name(reinterpret_cast<const char*>(&z[p + 46]), name_len);
+    p += 46 + name_len + le16(&z[p + 30]) + le16(&z[p + 32]);
+    const std::size_t data = local + 30 + le16(&z[local + 26]) + le16(&z[local + 28]);
+    std::vector<std::uint8_t> raw(usize);
+    if (method == 0) {
+      std::copy(z.begin() + static_cast<std::ptrdiff_t>(data),
+                z.begin() + static_cast<std::ptrdiff_t>(data + usize), raw.begin());
+    } else {
+      z_stream s{};
+      if (inflateInit2(&s, -15) != Z_OK) throw std::runtime_error("inflateInit2");
+      s.next_in = const_cast<Bytef*>(&z[data]);
+      s.avail_in = csize;
+      s.next_out = raw.data();
+      s.avail_out = usize;
+      const int rc = inflate(&s, Z_FINISH);
+      inflateEnd(&s);
+      if (rc != Z_STREAM_END) throw std::runtime_error(name + ": inflate failed");
+    }
+    const std::size_t header = 10u + (raw[8] | (raw[9] << 8));
+    const std::string text(raw.begin() + 10, raw.begin() + static_cast<std::ptrdiff_t>(header));
+    const std::size_t d = text.find("'descr': '") + 10;
+    NpyArray a{text.substr(d, 3), {raw.begin() + static_cast<std::ptrdiff_t>(header), raw.end()}};
+    out[name.substr(0, name.size() - 4)] = std::move(a);
+  }
+  return out;
+}
+
+// Our paper graph of the first five scenes against the authors' (graphs_dev_first5.npz): the same
+// edges (source, destination, relation, norm) once our node order is mapped onto theirs, and the
+// same features. FORMAT.md section 9: a builder that follows section 4 reproduces them exactly.
+TEST(AuthorsImport, PaperGraphsAreTheAuthorsGraphs) {
+  SKIP_WITHOUT_PACK();
+  const Model model = authors::importAuthors(kPack / "SNGNN2D.tch", kPack / "SNGNN2D.prms");
+  const GraphBuilder builder(graphGeometryOf(model.header));
+  const auto npz = readNpz(kPack / "graphs_dev_first5.npz");
+  const auto records = readSocNav1File(kPack / "dev_scenes.jsonl");
+  double worst_feature = 0.0;
+  int unequal_features = 0;
+  for (int k = 0; k < 5; ++k) {
+    const Scene& scene = *records[k].scene;
+    const Graph g = builder.build(scene);
+    // Our node -> the authors': grid and room the same, entities at 324 + id, walls after the
+    // largest id.
+    std::vector<int> to_theirs(g.num_nodes);
+    int max_id = 0;
+    for (int n = 0; n <= g.room_node; ++n) to_theirs[n] = n;
+    for (int h = 0; h < g.num_humans; ++h) {
+      to_theirs[g.first_human + h] = g.room_node + scene.humans[h].id;
+      max_id = std::max(max_id, scene.humans[h].id);
+    }
+    for (int o = 0; o < g.num_objects; ++o) {
+      to_theirs[g.first_object + o] = g.room_node + scene.objects[o].id;
+      max_id = std::max(max_id, scene.objects[o].id);
+    }
+    for (int w = 0; w < g.num_walls; ++w)
+      to_theirs[g.first_wall + w] = g.room_node + max_id + 1 + w;
+    using Edge = std::tuple<int, int, int, float>;
+    std::vector<Edge> ours, theirs;
+    for (int r = 0; r < static_cast<int>(g.relations.size()); ++r) {
+      const RelationEdges& rel = g.relations[r];
+      for (std::size_t d = 0; d < rel.dst.size(); ++d)
+        for (int e = rel.offsets[d]; e < rel.offsets[d + 1]; ++e)
+          ours.emplace_back(to_theirs[rel.src[e]], to_theirs[rel.dst[d]], r, rel.norm[e]);
+    }
+    std::string p = "s";  // "s<k>_" (built in steps: GCC 12 warns on "s" + to_string wrongly)
+    p += std::to_string(k);
+    p += '_';
+    const NpyArray& src = npz.at(p + "src");
+    const NpyArray& dst = npz.at(p + "dst");
+    const NpyArray& et = npz.at(p + "etype");
+    const NpyArray& nm = npz.at(p + "norm");
+    const std::size_t edges = src.data.size() / 4;
+    for (std::size_t e = 0; e < edges; ++e) {
+      std::int32_t s32, d32;
+      float norm;
+      std::memcpy(&s32, &src.data[4 * e], 4);
+      std::memcpy(&d32, &dst.data[4 * e], 4);
+      std::memcpy(&norm, &nm.data[4 * e], 4);
+      theirs.emplace_back(s32, d32, static_cast<std::int8_t>(et.data[e]), norm);
+    }
+    std::sort(ours.begin(), ours.end());
+    std::sort(theirs.begin(), theirs.end());
+    EXPECT_EQ(ours.size(), theirs.size()) << "scene " << k;
+    EXPECT_TRUE(ours == theirs) << "scene " << k << ": the edges differ";
+    const NpyArray& feats = npz.at(p + "feats");
+    ASSERT_EQ(feats.data.size(), static_cast<std::size_t>(g.num_nodes) * 21 * 4) << "scene " << k;
+    for (int n = 0; n < g.num_nodes; ++n) {
+      for (int c = 0; c < 21; ++c) {
+        float f;
+        std::memcpy(&f, &feats.data[(static_cast<std::size_t>(to_theirs[n]) * 21 + c) * 4], 4);
+        const float mine = g.features[static_cast<std::size_t>(n) * 21 + c];
+        worst_feature = std::max(worst_feature, std::abs(static_cast<double>(mine) - f));
+        unequal_features += mine != f;
+      }
+    }
+  }
+  std::cout << "[authors graphs] 5 scenes: features max abs difference " << worst_feature << ", "
+            << unequal_features << " values not bit-equal\n";
+  EXPECT_LE(worst_feature, 1e-6);
+}
+#endif
 
 // Corrupt input: errors name what is wrong, nothing crashes.
 std::string importError(const std::vector<std::uint8_t>& tch,
