@@ -50,15 +50,13 @@ void addEdge(Graph& g, Relation r, int src, int dst) {
   addEdge(g.relations[static_cast<int>(r)], src, dst);
 }
 
-// Groups pending edges by destination, removes duplicates, sets the per-relation mean norm.
-void finalize(RelationEdges& rel) {
-  auto& p = rel.pending;
-  std::sort(p.begin(), p.end());
-  p.erase(std::unique(p.begin(), p.end()), p.end());
+// Groups the (already sorted) pending edges by destination into dst / offsets / src and clears
+// them; the norms are the caller's.
+void groupByDestination(RelationEdges& rel) {
+  const auto& p = rel.pending;
   rel.dst.clear();
   rel.offsets.clear();
   rel.src.clear();
-  rel.norm.clear();
   for (std::size_t k = 0; k < p.size(); ++k) {
     const auto dst = static_cast<std::int32_t>(p[k] >> 32);
     if (rel.dst.empty() || rel.dst.back() != dst) {
@@ -68,34 +66,30 @@ void finalize(RelationEdges& rel) {
     rel.src.push_back(static_cast<std::int32_t>(p[k] & 0xffffffffu));
   }
   rel.offsets.push_back(static_cast<std::int32_t>(p.size()));
-  rel.norm.resize(p.size());
+  rel.pending.clear();
+}
+
+// Schemas 1 and 2: groups pending edges by destination, removes duplicates, sets the
+// per-relation mean norm.
+void finalize(RelationEdges& rel) {
+  auto& p = rel.pending;
+  std::sort(p.begin(), p.end());
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  groupByDestination(rel);
+  rel.norm.resize(rel.src.size());
   for (std::size_t d = 0; d + 1 < rel.offsets.size(); ++d) {
     const int count = rel.offsets[d + 1] - rel.offsets[d];
     std::fill(rel.norm.begin() + rel.offsets[d], rel.norm.begin() + rel.offsets[d + 1],
               1.0f / static_cast<float>(count));
   }
-  p.clear();
 }
 
 // Paper schema: groups pending edges by destination keeping parallel edges (a pair listed twice
 // sends its message twice, as in the authors' graph); every edge gets `norm`.
 void finalizeSum(RelationEdges& rel, float norm) {
-  auto& p = rel.pending;
-  std::sort(p.begin(), p.end());
-  rel.dst.clear();
-  rel.offsets.clear();
-  rel.src.clear();
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    const auto dst = static_cast<std::int32_t>(p[k] >> 32);
-    if (rel.dst.empty() || rel.dst.back() != dst) {
-      rel.dst.push_back(dst);
-      rel.offsets.push_back(static_cast<std::int32_t>(k));
-    }
-    rel.src.push_back(static_cast<std::int32_t>(p[k] & 0xffffffffu));
-  }
-  rel.offsets.push_back(static_cast<std::int32_t>(p.size()));
-  rel.norm.assign(p.size(), norm);
-  p.clear();
+  std::sort(rel.pending.begin(), rel.pending.end());
+  groupByDestination(rel);
+  rel.norm.assign(rel.src.size(), norm);
 }
 
 // Paper schema: the authors' lattice. The relation names where the destination lies relative to
