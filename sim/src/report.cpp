@@ -442,13 +442,18 @@ std::vector<std::pair<double, double>> paretoXY(const std::vector<SweepPoint>& p
 /// The judgement of one curve against a reference curve, as a sentence part.
 std::string gapText(const std::vector<SweepPoint>& curve, const std::vector<SweepPoint>& ref,
                     const std::string& ref_name) {
+  // w = 0 makes every method plain: that point is the same for all and is left out.
+  std::vector<SweepPoint> weighted;
+  for (const SweepPoint& p : curve) {
+    if (p.weight > 0.0) weighted.push_back(p);
+  }
   int used = 0;
-  const double gap = meanGapToCurve(paretoXY(ref), paretoXY(curve), &used);
-  if (!std::isfinite(gap)) return "no point inside " + ref_name + "'s d_t range";
+  const double gap = meanGapToCurve(paretoXY(ref), paretoXY(weighted), &used);
+  if (!std::isfinite(gap)) return "no point with w > 0 inside " + ref_name + "'s d_t range";
   const char* verdict = std::abs(gap) <= 1.0 ? "on" : gap > 0.0 ? "above" : "below";
   return std::string(verdict) + " " + ref_name + "'s curve: " + signedFmt(gap, 1) +
-         " points of si_p at the same d_t (mean over " + std::to_string(used) + " of " +
-         std::to_string(curve.size()) + " points inside its d_t range)";
+         " points of si_p at the same d_t (mean over " + std::to_string(used) + " of its " +
+         std::to_string(weighted.size()) + " points with w > 0 inside that curve's d_t range)";
 }
 
 /// The sweep of runReport: runs it, writes sweep.json and the PNGs, returns the Markdown section.
@@ -533,7 +538,10 @@ std::string runSweep(const ReportSpec& spec, const std::vector<const SocialCostS
   md << "### Pareto view: si_p against d_t\n\n";
   md << "Each method's points (d_t, si_p), one per w, against gmm's piecewise-linear curve through "
         "its own points: the mean vertical distance in si_p over the method's points whose d_t "
-        "lies inside gmm's d_t range; within 1 point is \"on\" the curve.\n\n";
+        "lies inside gmm's d_t range, leaving out w = 0 (every method is then plain); within 1 "
+        "point "
+        "is \"on\" the curve, more is \"above\" (more intrusion for the same path length) or "
+        "\"below\".\n\n";
   for (const StepCostMapping& mapping : sw.mappings) {
     const std::string mt = mapping.text();
     const bool first = mt == sw.mappings.front().text();
@@ -553,7 +561,7 @@ std::string runSweep(const ReportSpec& spec, const std::vector<const SocialCostS
       md << "- " << m << " (" << mt << "): " << gapText(curveOf(m, mt), gmm_ref, gmm_ref_name);
       const std::vector<SweepPoint> same = curveOf("gmm", mt);
       if (extra_ref && !same.empty() && m != "gmm") {
-        md << "; against gmm (" << mt << "): " << gapText(curveOf(m, mt), same, "its");
+        md << "; against gmm (" << mt << "): " << gapText(curveOf(m, mt), same, "gmm (" + mt + ")");
       }
       md << ".\n";
     }
