@@ -181,8 +181,9 @@ TEST(GraphSchema, AnInputWidthThatDoesNotFitTheSchemaIsRefused) {
   const std::pair<Model, int> cases[] = {{initRandomModel({}, 1), 2}, {dynamicModel(), 1}};
   for (const auto& [model, claimed] : cases) {
     const int width = model.header.gnn_widths.front();
-    const auto bytes = editHeader(saveModelToBytes(model),
-                                  [&](nlohmann::json& h) { h["graph_schema"] = claimed; });
+    const int schema = claimed;  // clang 14 cannot capture a structured binding
+    const auto bytes =
+        editHeader(saveModelToBytes(model), [&](nlohmann::json& h) { h["graph_schema"] = schema; });
     const auto path = writeTemp("mismatch.model", bytes);
     try {
       loadModel(path);
