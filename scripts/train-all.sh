@@ -14,8 +14,10 @@
 #                  dynamic teacher (bootstrap --dynamic) from the SNGNN-1D of step 1
 #                  then step 7, the velocity-aware student on it (train-2d --graph-schema
 #                  dynamic, started from the static SNGNN-2D), its metrics next to the
-#                  static model's, and with --install models/sngnn2d-dynamic.model
-#   --dynamic-only step 1 (or --model-1d) and steps 6 and 7 only
+#                  static model's; then step 8, snapshots of the simulator's walkers
+#                  (sim-snapshots), bootstrapped the same way, and step 7's student fine-tuned
+#                  on both sets, with --install models/sngnn2d-dynamic.model
+#   --dynamic-only step 1 (or --model-1d) and steps 6 to 8 only
 #   --model-1d FILE  use this SNGNN-1D instead of training one in step 1
 #   --model-2d FILE  start the student of step 7 from this static SNGNN-2D (default: step 4's,
 #                  or models/sngnn2d.model with --dynamic-only)
@@ -70,10 +72,12 @@ if [ $quick -eq 1 ]; then
   n_train=240; n_dev=40; n_test=40; e1=3; e2=2; limit1=(--limit 400); b2=(--batch 8)
   w1=(--hidden-widths 16,16,16); w2=(--hidden-widths 12,12,12 --out-channels 6 --deconv-channels 6)
   d_train=60; d_dev=20; d_test=20; ed=2; bd=(--batch 8)
+  sn_train=2; sn_dev=1; sn_test=1; sn_dur=6; es=1; bs8=(--batch 8)
 else
   n_train=31191; n_dev=2970; n_test=2970; e1=60; e2=50; limit1=(); b2=(--batch 32 --lr 1.5e-3 --patience 8)
   w1=(); w2=()
   d_train=10000; d_dev=1000; d_test=1000; ed=20; bd=(--batch 32 --lr 5e-4 --patience 8)
+  sn_train=60; sn_dev=10; sn_test=10; sn_dur=20; es=8; bs8=(--batch 32 --lr 3e-4 --patience 4)
 fi
 mkdir -p "$work/1d" "$work/2d"
 seed=2024
@@ -204,9 +208,61 @@ if [ $dynamic -eq 1 ]; then
 }
 EOF
   cat "$dyn/metrics.json"
+
+  echo "== 8. simulator snapshots (social-force walkers) and the student fine-tuned on both sets"
+  # docs/dynamics.md, "Simulator snapshots": every navsim scenario type, a scene every 2 s with a
+  # walker in the map; every other training snapshot is bootstrapped (they are 5 teacher maps
+  # each). The student of step 7 is fine-tuned on the dynamic set plus these, early-stopped on
+  # the dynamic dev set; the snapshot test set judges it.
+  snap="$dyn/snapshots"
+  mkdir -p "$snap/scenes"
+  for spec in "train 1001 $sn_train" "dev 5001 $sn_dev" "test 9001 $sn_test"; do
+    set -- $spec
+    if [ ! -f "$snap/scenes/$1.jsonl" ]; then
+      "$tool" sim-snapshots --episodes "$3" --seed "$2" --duration "$sn_dur" \
+        --out "$snap/scenes/$1.all.jsonl" || exit 1
+      if [ "$1" = train ]; then
+        awk 'NR % 2 == 1' "$snap/scenes/$1.all.jsonl" > "$snap/scenes/$1.jsonl"
+      else
+        cp "$snap/scenes/$1.all.jsonl" "$snap/scenes/$1.jsonl"
+      fi
+    fi
+  done
+  for split in dev test train; do
+    done_or_some_skipped "$tool" bootstrap --model "$model1d" "${threads[@]}" --dynamic \
+      --scenes "$snap/scenes/$split.jsonl" --out "$snap/bootstrap/$split" || exit 1
+  done
+  mkdir -p "$snap/student"
+  if [ ! -f "$snap/student/done.json" ]; then
+    done_or_some_skipped "$tool" train-2d --train "$dyn/bootstrap/train" \
+      --extra-train "$snap/bootstrap/train" --dev "$dyn/bootstrap/dev" --out "$snap/student" \
+      --graph-schema dynamic --init "$dyn/student/best.model" --epochs $es --seed 2 \
+      --max-minutes "$maxdyn" "${bs8[@]}" > "$snap/student/done.json.tmp" || exit 1
+    mv "$snap/student/done.json.tmp" "$snap/student/done.json"
+  fi
+  cat "$snap/student/done.json"
+  f_test=$(evaluate "$snap/student/best.model" "$dyn/bootstrap/test") || exit 1
+  f_dev=$(evaluate "$snap/student/best.model" "$dyn/bootstrap/dev") || exit 1
+  f_snap_test=$(evaluate "$snap/student/best.model" "$snap/bootstrap/test") || exit 1
+  s_snap_test=$(evaluate "$dyn/student/best.model" "$snap/bootstrap/test") || exit 1
+  f_centre="null"
+  if [ -f "$data/dev.jsonl" ]; then
+    f_centre=$(evaluate "$snap/student/best.model" "$data/dev.jsonl") || exit 1
+  fi
+  cat > "$snap/metrics.json" <<EOF
+{
+"shipped_dynamic_test": $f_test,
+"shipped_dynamic_dev": $f_dev,
+"shipped_snapshot_test": $f_snap_test,
+"step7_snapshot_test": $s_snap_test,
+"shipped_socnav1_dev_centre": $f_centre
+}
+EOF
+  cat "$snap/metrics.json"
   if [ $install -eq 1 ]; then
-    cp "$dyn/student/best.model" "$root/models/sngnn2d-dynamic.model"
-    cp "$dyn/metrics.json" "$root/models/metrics-dynamic.json"
+    cp "$snap/student/best.model" "$root/models/sngnn2d-dynamic.model"
+    printf '{\n"step7": %s,\n"step8": %s\n}\n' "$(cat "$dyn/metrics.json")" \
+      "$(cat "$snap/metrics.json")" > "$root/models/metrics-dynamic.json"
     echo "train-all: models/sngnn2d-dynamic.model installed"
   fi
 fi

@@ -9,7 +9,8 @@ sngnn2d_add_test(test_eval SOURCES test_eval.cpp LIBS sngnn2d::training)
 
 # The whole pipeline script at its smoke size (about 20 s): SocNav1 -> SNGNN-1D -> scenes ->
 # bootstrap -> SNGNN-2D -> metrics, then (--dynamic) the dynamic set and the velocity-aware
-# student with its metrics. Exit code 2 (SocNav1 absent) counts as skipped.
+# student with its metrics, the simulator snapshots and the fine-tuned student. Exit code 2
+# (SocNav1 absent) counts as skipped.
 if(TARGET sngnn2d)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/train_all_quick)
   add_test(NAME TrainAll.QuickRunCompletes

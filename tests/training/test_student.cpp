@@ -126,7 +126,9 @@ TEST_F(DynamicStudent, MirroringASceneAndItsVelocitiesMirrorsTheMap) {
   Scene wrong = m;  // positions mirrored, velocities not
   for (Human& h : wrong.humans) h.vy = -h.vy;
   const MapF map = engine_->infer(s);
-  EXPECT_LT(mirrorDifference(map, engine_->infer(m)), 0.05);
+  const double whole = mirrorDifference(map, engine_->infer(m));
+  std::cout << "whole map: mirror difference " << whole << "\n";
+  EXPECT_LT(whole, 0.05);
 
   const MapF motion = map - engine_->infer(standingCopy(s));
   const MapF motion_mirrored = engine_->infer(m) - engine_->infer(standingCopy(m));
@@ -137,8 +139,9 @@ TEST_F(DynamicStudent, MirroringASceneAndItsVelocitiesMirrorsTheMap) {
   std::cout << "motion part: mean |change| " << size << ", mirror difference " << right
             << ", with velocities not mirrored " << off << "\n";
   ASSERT_GT(size, 0.005) << "the walkers must change the map for the check to mean anything";
-  // Measured: 0.0075 against 0.0235 (the motion part itself is 0.0147: it mirrors to about half
-  // its size, the asymmetry the student inherits from its teacher; docs/dynamics.md).
+  // Measured on the shipped model: 0.0069 against 0.0217 (the motion part itself is 0.0138: it
+  // mirrors to about half its size, the asymmetry the student inherits from its teacher;
+  // docs/dynamics.md).
   EXPECT_LT(right, 0.5 * off);
 }
 
