@@ -3,7 +3,7 @@
 #   SocNav1 -> SNGNN-1D -> generated scenes -> bootstrapped 73x73 maps -> SNGNN-2D -> metrics
 #
 #   scripts/train-all.sh [--quick] [--work DIR] [--install] [--max-minutes-2d M]
-#                        [--dynamic | --dynamic-only] [--model-1d FILE] [--threads N]
+#                        [--dynamic | --dynamic-only] [--paper] [--model-1d FILE] [--threads N]
 #
 #   --quick        smoke size (a few hundred scenes, a few epochs; about a minute)
 #   --work DIR     where runs and data go (default: work/ in the repository, git-ignored)
@@ -18,6 +18,10 @@
 #                  (sim-snapshots), bootstrapped the same way, and step 7's student fine-tuned
 #                  on both sets, with --install models/sngnn2d-dynamic.model
 #   --dynamic-only step 1 (or --model-1d) and steps 6 to 8 only
+#   --paper        after step 5, step 5p (issue 15): an SNGNN-2D on graph schema 3 "paper" (the
+#                  authors' graph, docs/conventions.md) trained with step 4's data, epochs and
+#                  settings (random weights, seed 1, --max-minutes-2d too) into WORK/2d-paper, and
+#                  its metrics next to step 4's model in WORK/metrics-paper.json; never installed
 #   --model-1d FILE  use this SNGNN-1D instead of training one in step 1
 #   --model-2d FILE  start the student of step 7 from this static SNGNN-2D (default: step 4's,
 #                  or models/sngnn2d.model with --dynamic-only)
@@ -33,7 +37,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 quick=0; install=0; work="$root/work"; max2d=0; dynamic=0; static=1; model1d=""; threads=()
-model2d=""; maxdyn=0
+model2d=""; maxdyn=0; paper=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) quick=1 ;;
@@ -42,6 +46,7 @@ while [ $# -gt 0 ]; do
     --max-minutes-2d) max2d="$2"; shift ;;
     --dynamic) dynamic=1 ;;
     --dynamic-only) dynamic=1; static=0 ;;
+    --paper) paper=1 ;;
     --model-1d) model1d="$2"; shift ;;
     --model-2d) model2d="$2"; shift ;;
     --max-minutes-dynamic) maxdyn="$2"; shift ;;
@@ -50,6 +55,10 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
+if [ $paper -eq 1 ] && [ $static -eq 0 ]; then
+  echo "train-all: --paper needs the static steps (its data are step 3's); drop --dynamic-only" >&2
+  exit 2
+fi
 if [ -n "$model1d" ] && [ ! -f "$model1d" ]; then
   echo "train-all: --model-1d $model1d: no such file" >&2
   exit 2
@@ -153,6 +162,35 @@ if [ $install -eq 1 ]; then
   cp "$work/2d/best.model" "$root/models/sngnn2d.model"
   cp "$work/metrics.json" "$root/models/metrics.json"
   echo "train-all: models installed in models/"
+fi
+
+if [ $paper -eq 1 ]; then
+  # Issue 15: the same data, epochs and settings as step 4, only the graph differs (the paper
+  # schema's 30 relations and the authors' features; the architecture options are step 4's).
+  echo "== 5p. SNGNN-2D on graph schema 3 (paper) with step 4's data and settings"
+  mkdir -p "$work/2d-paper"
+  if [ ! -f "$work/2d-paper/done.json" ]; then
+    done_or_some_skipped "$tool" train-2d --train "$work/bootstrap/train" \
+      --dev "$work/bootstrap/dev" --out "$work/2d-paper" --graph-schema paper --epochs $e2 \
+      --seed 1 --max-minutes "$max2d" "${b2[@]}" "${w2[@]}" > "$work/2d-paper/done.json.tmp" \
+      || exit 1
+    mv "$work/2d-paper/done.json.tmp" "$work/2d-paper/done.json"
+  fi
+  cat "$work/2d-paper/done.json"
+  p_dev=$(evaluate "$work/2d-paper/best.model" "$work/bootstrap/dev") || exit 1
+  p_test=$(evaluate "$work/2d-paper/best.model" "$work/bootstrap/test") || exit 1
+  p_centre=$(evaluate "$work/2d-paper/best.model" "$data/dev.jsonl") || exit 1
+  cat > "$work/metrics-paper.json" <<EOF
+{
+"static_bootstrap_dev": $m2_dev,
+"static_bootstrap_test": $m2_test,
+"static_socnav1_dev_centre": $m2_centre,
+"paper_bootstrap_dev": $p_dev,
+"paper_bootstrap_test": $p_test,
+"paper_socnav1_dev_centre": $p_centre
+}
+EOF
+  cat "$work/metrics-paper.json"
 fi
 fi  # static steps
 

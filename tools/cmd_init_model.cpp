@@ -3,7 +3,12 @@
 //
 //   sngnn2d init-model --seed N --out FILE [--kind 2d|1d] [--hidden-widths 24,24,...]
 //                      [--out-channels C] [--bases B] [--deconv-channels D]
-//                      [--activation elu|leaky_relu|relu|tanh] [--graph-schema static|dynamic]
+//                      [--activation elu|leaky_relu|relu|tanh]
+//                      [--graph-schema static|dynamic|paper]
+//
+// --graph-schema paper (3): the authors' graph (docs/conventions.md), 30 relations, their feature
+// scales (positions / 5 m, the raw human count); the architecture is the options' as for the
+// other schemas (default: ours, not the authors' widths; docs/training.md says why).
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <string>
@@ -72,9 +77,9 @@ void registerInitModel(CLI::App& app, int& exit_code) {
   cmd->add_option("--activation", args->activation, "Hidden activation")
       ->check(CLI::IsMember({"elu", "leaky_relu", "relu", "tanh"}));
   cmd->add_option("--graph-schema", args->graph_schema,
-                  "Node features the model reads: static (1, 21 features) or dynamic (2, 23: "
-                  "human vx, vy too)")
-      ->check(CLI::IsMember({"static", "dynamic", "1", "2"}));
+                  "Graph the model reads: static (1, 21 features), dynamic (2, 23: human vx, vy "
+                  "too) or paper (3, the authors' graph: 21 features, 30 relations)")
+      ->check(CLI::IsMember({"static", "dynamic", "paper", "1", "2", "3"}));
   cmd->callback([args, &exit_code] { exit_code = runInit(*args); });
 }
 

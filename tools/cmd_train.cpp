@@ -7,9 +7,11 @@
 //   sngnn2d train-2d --train DIR --dev DIR --out DIR [options]
 //       SNGNN-2D on bootstrapped maps (folders written by `sngnn2d bootstrap`); --mirror adds
 //       each training sample's left-right mirror (scene with velocities, and map).
-//   --graph-schema static|dynamic: the node features of the model trained (docs/conventions.md);
+//   --graph-schema static|dynamic|paper: the graph of the model trained (docs/conventions.md);
 //       dynamic adds each human's vx, vy. A static --init model is widened to dynamic with zero
-//       weights for the new inputs, so training starts from its maps.
+//       weights for the new inputs, so training starts from its maps. paper (3) is the authors'
+//       graph (30 relations): random weights of the same architecture options, or a paper --init
+//       (a static or dynamic --init is refused, exit status 3).
 //
 // Both write DIR/best.model, DIR/last.ckpt (resume by running the same command again),
 // DIR/log.jsonl (one line per epoch) and print a JSON summary on stdout.
@@ -116,9 +118,11 @@ void addCommon(CLI::App* cmd, TrainArgs& a) {
   cmd->add_option("--max-minutes", j.max_minutes, "Stop after the epoch that passes this time");
   cmd->add_option("--limit", j.limit, "Use only the first N training scenes (smoke runs)");
   cmd->add_option("--graph-schema", a.graph_schema,
-                  "Node features of the model: static (21) or dynamic (23: human vx, vy too); "
-                  "a static --init model is widened with zero weights for the new inputs")
-      ->check(CLI::IsMember({"static", "dynamic", "1", "2"}));
+                  "Graph of the model: static (21 features), dynamic (23: human vx, vy too) or "
+                  "paper (the authors' graph, 30 relations); a static --init model is widened to "
+                  "dynamic with zero weights for the new inputs; a paper run starts from random "
+                  "weights or a paper --init")
+      ->check(CLI::IsMember({"static", "dynamic", "paper", "1", "2", "3"}));
 }
 
 constexpr const char* kExitHelp =

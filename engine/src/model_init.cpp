@@ -19,6 +19,12 @@ Model initRandomModel(const ArchitectureOptions& arch, std::uint64_t seed) {
   h.num_relations = numRelations(arch.schema);
   h.num_bases = arch.num_bases;
   h.graph_schema = static_cast<int>(arch.schema);
+  if (arch.schema == GraphSchema::Paper) {
+    // The paper schema is the authors' graph, feature scales included (docs/conventions.md):
+    // positions over 5 m (their v / 500 cm) and the raw human count, as import-authors writes.
+    h.position_scale_m = 5.0;
+    h.count_scale = 1.0;
+  }
   h.gnn_widths.push_back(numFeatures(arch.schema));
   for (int w : arch.hidden_widths) h.gnn_widths.push_back(w);
   h.hidden_activation = arch.hidden_activation;

@@ -2,7 +2,9 @@
 // precision, per layer (every parameter tensor and the input, every entry, on small shapes) and
 // for whole networks (real-size 2D and 1D models with narrow widths, a subset of every tensor's
 // entries perturbed). Also: the training forward pass reproduces sngnn2d::Engine, and a network
-// converts to and from sngnn2d::Model losslessly.
+// converts to and from sngnn2d::Model losslessly. The paper schema (graph schema 3, the authors'
+// graph: 30 relations, typed self edges, summed parallel edges) gets the same checks on a graph
+// with humans, objects, walls and interactions, where every relation the builder makes has edges.
 //
 // Error measure, per tensor: ||g - g_fd|| / max(||g||, ||g_fd||, 1e-8) over the checked entries.
 // Each check prints its worst error ("[gradcheck] ...") so the margins are visible in the log.
@@ -21,6 +23,7 @@
 #include "sngnn2d/layers.hpp"
 #include "sngnn2d/model.hpp"
 #include "sngnn2d/training/backward.hpp"
+#include "sngnn2d/training/fit.hpp"
 #include "sngnn2d/training/network.hpp"
 
 namespace sngnn2d::training {
@@ -96,6 +99,48 @@ Graph smallGridGraph() {
   return g;
 }
 
+// The paper schema (graph schema 3): the authors' feature scales, as initRandomModel gives a
+// paper model.
+GraphGeometry paperGeometry(int grid_n) {
+  GraphGeometry geo;
+  geo.schema = GraphSchema::Paper;
+  geo.grid_n = grid_n;
+  geo.position_scale_m = 5.0;
+  geo.count_scale = 1.0;
+  return geo;
+}
+
+// Humans, objects, walls (the room of randomScene: 2 pieces per edge), a human-human pair listed
+// twice (parallel edges, summed) and a human-object interaction.
+Scene paperScene(std::mt19937& rng) {
+  Scene s = randomScene(rng, 4, 2);
+  s.interactions.push_back({2, 1});
+  return s;
+}
+
+// Every paper relation the builder makes has edges (all but g_l and l_g, which no graph has).
+void expectEveryPaperRelation(const Graph& g) {
+  ASSERT_EQ(g.schema, GraphSchema::Paper);
+  ASSERT_EQ(g.relations.size(), static_cast<std::size_t>(kNumRelationsPaper));
+  EXPECT_GT(g.num_walls, 0);
+  for (int r = 0; r < kNumRelationsPaper; ++r) {
+    const bool never = r == static_cast<int>(PaperRelation::GridToRoom) ||
+                       r == static_cast<int>(PaperRelation::RoomToGrid);
+    EXPECT_EQ(g.relations[r].numEdges() > 0, !never) << paperRelationName(r);
+  }
+  // The pair listed twice: two parallel edges into one destination.
+  const RelationEdges& pp = g.relations[static_cast<int>(PaperRelation::HumanToHuman)];
+  EXPECT_GT(pp.numEdges(), pp.dst.size());
+}
+
+// A paper graph on a 5 x 5 grid.
+Graph smallPaperGraph() {
+  std::mt19937 rng(17);
+  const Graph g = GraphBuilder(paperGeometry(5)).build(paperScene(rng));
+  expectEveryPaperRelation(g);
+  return g;
+}
+
 const Activation kAllActivations[] = {Activation::Identity,  Activation::Elu,
                                       Activation::LeakyRelu, Activation::Relu,
                                       Activation::Sigmoid,   Activation::Tanh};
@@ -143,13 +188,15 @@ TEST(ActivationForward, MatchesEngineToFloatRounding) {
 
 struct RgcnCase {
   int in = 4, out = 3, bases = 3;
+  int relations = kNumRelations;  // the graph's schema's: numRelations(g.schema)
   std::vector<double> basis, coeff, self, bias, h, r;
 };
 
-RgcnCase randomRgcnCase(std::mt19937& rng, int nodes) {
+RgcnCase randomRgcnCase(std::mt19937& rng, int nodes, int relations = kNumRelations) {
   RgcnCase c;
+  c.relations = relations;
   c.basis = randomVector(rng, static_cast<std::size_t>(c.bases) * c.in * c.out);
-  c.coeff = randomVector(rng, static_cast<std::size_t>(kNumRelations) * c.bases);
+  c.coeff = randomVector(rng, static_cast<std::size_t>(c.relations) * c.bases);
   c.self = randomVector(rng, static_cast<std::size_t>(c.in) * c.out);
   c.bias = randomVector(rng, static_cast<std::size_t>(c.out));
   c.h = randomVector(rng, static_cast<std::size_t>(nodes) * c.in);
@@ -160,7 +207,7 @@ RgcnCase randomRgcnCase(std::mt19937& rng, int nodes) {
 // L = sum(r .* layer(h)).
 double rgcnLoss(const Graph& g, const RgcnCase& c, Activation act, LatticePath path) {
   RgcnWeights<double> w;
-  w.compose(c.in, c.out, kNumRelations, c.bases, c.basis.data(), c.coeff.data(), c.self.data(),
+  w.compose(c.in, c.out, c.relations, c.bases, c.basis.data(), c.coeff.data(), c.self.data(),
             c.bias.data(), act);
   Matrix<double> y(g.num_nodes, c.out);
   RgcnScratch<double> s;
@@ -177,14 +224,14 @@ struct RgcnGrad {
 
 RgcnGrad rgcnGradient(const Graph& g, const RgcnCase& c, Activation act, LatticePath path) {
   RgcnWeights<double> w;
-  w.compose(c.in, c.out, kNumRelations, c.bases, c.basis.data(), c.coeff.data(), c.self.data(),
+  w.compose(c.in, c.out, c.relations, c.bases, c.basis.data(), c.coeff.data(), c.self.data(),
             c.bias.data(), act);
   Matrix<double> y(g.num_nodes, c.out);
   RgcnScratch<double> s;
   const ConstMatrixMap<double> h(c.h.data(), g.num_nodes, c.in);
   forwardRgcn<double>(g, w, h, MatrixMap<double>(y.data(), y.rows(), y.cols()), s, path);
   std::vector<double> d_y = c.r;
-  std::vector<double> d_rel(static_cast<std::size_t>(kNumRelations) * c.in * c.out, 0.0);
+  std::vector<double> d_rel(static_cast<std::size_t>(c.relations) * c.in * c.out, 0.0);
   RgcnGrad out;
   out.self.assign(c.self.size(), 0.0);
   out.bias.assign(c.bias.size(), 0.0);
@@ -194,7 +241,7 @@ RgcnGrad rgcnGradient(const Graph& g, const RgcnCase& c, Activation act, Lattice
   backwardRgcn<double>(g, w, h, ConstMatrixMap<double>(y.data(), y.rows(), y.cols()),
                        MatrixMap<double>(d_y.data(), g.num_nodes, c.out), out.h.data(),
                        {d_rel.data(), out.self.data(), out.bias.data()}, s, path);
-  backwardBasis(kNumRelations, c.bases, c.in, c.out, c.basis.data(), c.coeff.data(), d_rel.data(),
+  backwardBasis(c.relations, c.bases, c.in, c.out, c.basis.data(), c.coeff.data(), d_rel.data(),
                 out.basis.data(), out.coeff.data());
   return out;
 }
@@ -274,6 +321,55 @@ TEST(RgcnForward, MatchesEngineKernel) {
                        MatrixMap<float>(y.data(), y.rows(), y.cols()), s, path);
     EXPECT_TRUE(test::matricesNear(y, expected, 1e-5));
   }
+}
+
+// The paper schema's 30 relations never take the im2col lattice (which is the 24-relation
+// lattice): both path choices run every relation through its edges, typed self edges and
+// parallel edges included.
+TEST(RgcnBackward, MatchesFiniteDifferencesOnPaperGraph) {
+  const Graph g = smallPaperGraph();
+  std::mt19937 rng(18);
+  for (Activation act : kAllActivations) {
+    RgcnCase c = randomRgcnCase(rng, g.num_nodes, kNumRelationsPaper);
+    RgcnWeights<double> w;
+    w.compose(c.in, c.out, c.relations, c.bases, c.basis.data(), c.coeff.data(), c.self.data(),
+              c.bias.data(), act);
+    EXPECT_FALSE(usesLattice(g, w, LatticePath::Im2col));
+    const RgcnGrad grad = rgcnGradient(g, c, act, LatticePath::Im2col);
+    const RgcnGrad edges = rgcnGradient(g, c, act, LatticePath::Edges);
+    EXPECT_EQ(grad.coeff, edges.coeff);
+    const auto loss = [&] { return rgcnLoss(g, c, act, LatticePath::Im2col); };
+    const std::string p = std::string("rgcn/paper/") + toString(act) + " ";
+    EXPECT_TRUE(gradientClose(p + "basis", grad.basis, finiteDifferences(c.basis, loss)));
+    EXPECT_TRUE(gradientClose(p + "coeff", grad.coeff, finiteDifferences(c.coeff, loss)));
+    EXPECT_TRUE(gradientClose(p + "self", grad.self, finiteDifferences(c.self, loss)));
+    EXPECT_TRUE(gradientClose(p + "bias", grad.bias, finiteDifferences(c.bias, loss)));
+    EXPECT_TRUE(gradientClose(p + "input", grad.h, finiteDifferences(c.h, loss)));
+  }
+}
+
+TEST(RgcnForward, MatchesEngineKernelOnPaperGraph) {
+  std::mt19937 rng(19);
+  ArchitectureOptions arch;
+  arch.schema = GraphSchema::Paper;
+  Model m = initRandomModel(arch, 20);
+  const Graph g = GraphBuilder(graphGeometryOf(m.header)).build(paperScene(rng));
+  expectEveryPaperRelation(g);
+  for (auto& [name, t] : m.tensors)
+    for (float& v : t.data)
+      if (name.find("bias") != std::string::npos)
+        v = std::uniform_real_distribution<float>(-1, 1)(rng);
+  const RgcnLayer engine_layer = RgcnLayer::fromModel(m, 0, Activation::Elu);
+  Network<float> net(m);
+  RowMatrixXf expected(g.num_nodes, engine_layer.out);
+  std::vector<float> scratch;
+  rgcnForward(g, engine_layer, g.featureMatrix(),
+              RowMap(expected.data(), expected.rows(), expected.cols()), scratch);
+  Matrix<float> y(g.num_nodes, engine_layer.out);
+  RgcnScratch<float> s;
+  forwardRgcn<float>(g, net.rgcnWeights(0), g.featureMatrix(),
+                     MatrixMap<float>(y.data(), y.rows(), y.cols()), s);
+  EXPECT_TRUE(test::matricesNear(y, expected, 1e-5));
 }
 
 // ---- Transposed convolution -----------------------------------------------------------------
@@ -373,9 +469,11 @@ TEST(MseLoss, GradientMatchesFiniteDifferences) {
 
 // A real-size model (8 R-GCN layers, 2d: 18 -> 37 -> 73) with narrow widths and 2 bases, random
 // biases so that every tensor matters.
-Model narrowModel(ModelKind kind, Activation hidden, std::uint64_t seed) {
+Model narrowModel(ModelKind kind, Activation hidden, std::uint64_t seed,
+                  GraphSchema schema = GraphSchema::Static) {
   ArchitectureOptions arch;
   arch.kind = kind;
+  arch.schema = schema;
   arch.hidden_widths = {4, 3, 4, 3, 4, 3, 4};
   arch.gnn_out_channels = 3;
   arch.num_bases = 2;
@@ -442,6 +540,27 @@ TEST(NetworkGradient, MatchesFiniteDifferences1d) {
   checkNetworkGradient(m, Sample{&g, nullptr, 0.9f}, 12, "net1d");
 }
 
+// The paper schema (schema 3): a real-size 2d model (18 x 18 grid, 8 layers, the two transposed
+// convolutions) and a 1d one, on paper graphs with every relation the builder makes.
+TEST(NetworkGradient, MatchesFiniteDifferences2dPaper) {
+  const Model m = narrowModel(ModelKind::Map2D, Activation::Elu, 27, GraphSchema::Paper);
+  ASSERT_EQ(m.header.num_relations, kNumRelationsPaper);
+  std::mt19937 rng(28);
+  const Graph g = GraphBuilder(graphGeometryOf(m.header)).build(paperScene(rng));
+  expectEveryPaperRelation(g);
+  std::vector<float> target(kMapCells);
+  for (float& v : target) v = std::uniform_real_distribution<float>(0, 1)(rng);
+  checkNetworkGradient(m, Sample{&g, target.data(), 0.0f}, 10, "net2d/paper");
+}
+
+TEST(NetworkGradient, MatchesFiniteDifferences1dPaper) {
+  const Model m = narrowModel(ModelKind::Score1D, Activation::Elu, 29, GraphSchema::Paper);
+  std::mt19937 rng(30);
+  const Graph g = GraphBuilder(graphGeometryOf(m.header)).build(paperScene(rng));
+  EXPECT_EQ(g.grid_n, 0);
+  checkNetworkGradient(m, Sample{&g, nullptr, 0.7f}, 12, "net1d/paper");
+}
+
 // The float training path gives the double path's gradient to float accuracy, and the lattice
 // paths agree.
 TEST(NetworkGradient, FloatMatchesDoubleAndPathsAgree) {
@@ -500,6 +619,30 @@ TEST(NetworkForward, MatchesEngine2d) {
                   path == LatticePath::Im2col ? "im2col" : "edges",
                   (got - expected).cwiseAbs().maxCoeff());
     }
+  }
+}
+
+TEST(NetworkForward, MatchesEnginePaper) {
+  ArchitectureOptions arch;
+  arch.schema = GraphSchema::Paper;
+  const Model m = withRandomBiases(initRandomModel(arch, 37), 38);
+  EXPECT_EQ(m.header.position_scale_m, 5.0);
+  EXPECT_EQ(m.header.count_scale, 1.0);
+  const Engine engine(m);
+  std::mt19937 rng(39);
+  for (int k = 0; k < 3; ++k) {
+    const Graph g = engine.graphBuilder().build(randomScene(rng, 2 + 2 * k, 1 + k));
+    ASSERT_EQ(g.schema, GraphSchema::Paper);
+    MapF expected;
+    engine.forward(g, expected);
+    Network<float> net(m);
+    Workspace<float> ws;
+    net.forward(g, ws);
+    ASSERT_EQ(ws.map().size(), kMapCells);
+    const Eigen::Map<const MapF> got(ws.map().data(), kMapSize, kMapSize);
+    EXPECT_TRUE(test::matricesNear(got, expected, 1e-5)) << "scene " << k;
+    std::printf("[forward] 2d paper scene %d: max |net - engine| = %.2e\n", k,
+                (got - expected).cwiseAbs().maxCoeff());
   }
 }
 
@@ -562,6 +705,32 @@ TEST(NetworkModel, RejectsMismatchedGraphsAndHeaders) {
   EXPECT_EQ(net.toModel().header.version, "trained-run-1");
   h.num_bases = 4;
   EXPECT_THROW(net.setHeader(h), ConfigError);
+}
+
+// Widening adds inputs to a static model; the paper schema is another graph, so no model of
+// schema 1 or 2 becomes one of schema 3 or back, and the message names both schemas.
+TEST(WidenToSchema, RefusesToAndFromThePaperSchema) {
+  ArchitectureOptions arch;
+  const Model st = initRandomModel(arch, 61);
+  arch.schema = GraphSchema::Paper;
+  const Model paper = initRandomModel(arch, 62);
+  const auto refusal = [](const Model& m, GraphSchema to) {
+    try {
+      (void)widenToSchema(m, to);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no refusal");
+  };
+  const std::string to_paper = refusal(st, GraphSchema::Paper);
+  EXPECT_NE(to_paper.find("graph schema 1 (static, 21 node features)"), std::string::npos)
+      << to_paper;
+  EXPECT_NE(to_paper.find("schema 3 (paper, 21 node features)"), std::string::npos) << to_paper;
+  const std::string from_paper = refusal(paper, GraphSchema::Dynamic);
+  EXPECT_NE(from_paper.find("graph schema 3 (paper"), std::string::npos) << from_paper;
+  EXPECT_NE(from_paper.find("schema 2 (dynamic"), std::string::npos) << from_paper;
+  EXPECT_NE(refusal(paper, GraphSchema::Static), "no refusal");
+  EXPECT_EQ(widenToSchema(paper, GraphSchema::Paper).header, paper.header);
 }
 
 }  // namespace

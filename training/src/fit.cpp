@@ -240,6 +240,15 @@ TrainData loadTrainData(const TrainJob& job) {
 Model widenToSchema(const Model& model, GraphSchema schema) {
   const int from = model.header.graph_schema;
   if (from == static_cast<int>(schema)) return model;
+  if (from == static_cast<int>(GraphSchema::Paper) || schema == GraphSchema::Paper) {
+    // Another graph (30 relations, other features and scales), not more inputs: no weights carry
+    // over. A paper model starts from random weights or from a paper --init.
+    throw ConfigError("widenToSchema: a model of graph schema " + describeGraphSchema(from) +
+                      " cannot be made one of schema " +
+                      describeGraphSchema(static_cast<int>(schema)) +
+                      ": the paper schema is another graph (30 relations, the authors' features), "
+                      "so train it from random weights or from a model of schema 3");
+  }
   if (from != static_cast<int>(GraphSchema::Static) || schema != GraphSchema::Dynamic) {
     throw ConfigError("widenToSchema: a model of graph schema " + describeGraphSchema(from) +
                       " cannot be made one of schema " +

@@ -154,7 +154,9 @@ struct ArchitectureOptions {
 };
 
 /// A model with seeded random weights (Glorot-uniform bases and self weights, zero biases),
-/// header.trained = false. Used by tests and as the starting point of training.
+/// header.trained = false. Used by tests and as the starting point of training. The architecture
+/// is `arch`'s for every schema (the paper schema gets its 30 relations, not the authors' widths);
+/// a paper-schema model gets the authors' feature scales (position_scale_m 5, count_scale 1).
 /// @throws ConfigError for an unusable architecture.
 Model initRandomModel(const ArchitectureOptions& arch, std::uint64_t seed);
 

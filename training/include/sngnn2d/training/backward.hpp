@@ -77,7 +77,8 @@ void backwardActivation(Activation activation, const T* y, T* grad, std::size_t 
 // ---- R-GCN ----------------------------------------------------------------------------------
 
 /// How the grid lattice relations (grid self and the 8 neighbours) are computed when the graph
-/// has a grid and the layer all kNumRelations relations.
+/// has a grid and the layer all kNumRelations relations. A paper-schema layer (30 relations, its
+/// own lattice order and typed self edges) always takes the Edges computation, as the engine.
 enum class LatticePath {
   /// As the engine: one (n^2 x 9 in) x (9 in x out) product over an im2col of the lattice, the
   /// self-connection of grid nodes folded into the first block. Assumes the builder's lattice
@@ -100,6 +101,7 @@ struct RgcnWeights {
   Matrix<T> self;        ///< in x out, W_0
   RowVector<T> bias;     ///< out
   Matrix<T> grid_stack;  ///< 9 in x out: [W_0 + W_15; W_16; ...; W_23] (empty unless R = 24)
+                         ///< (so empty for the paper schema's R = 30: the Edges computation)
   // Transposes for the backward pass, set by compose().
   Matrix<T> relations_t;   ///< num_relations x (out * in): row r holds W_r^T (out x in)
   Matrix<T> self_t;        ///< out x in

@@ -93,7 +93,8 @@ struct TrainJob {
   bool mirror = true;          ///< 1d: add the left-right mirrored scenes to the training set
   bool mirror_maps = false;    ///< 2d: add each training sample's mirror (scene and map)
   /// Node features of the model trained (its input width): a random initial model gets this
-  /// schema; a static `init` model is widened to a dynamic one (widenToSchema).
+  /// schema; a static `init` model is widened to a dynamic one (widenToSchema). Paper (3): the
+  /// authors' graph; `init` must then be a paper model (no other schema converts to it).
   GraphSchema schema = GraphSchema::Static;
   std::size_t limit = 0;  ///< use only the first N training scenes (0: all)
 
@@ -129,7 +130,8 @@ Model initialModel(const TrainJob& job);
 /// model made dynamic by zero input weights (gnn.0.basis and gnn.0.self rows) for the velocity
 /// features, so that it computes bit for bit the static model's maps whatever the velocities
 /// until training changes those weights.
-/// @throws ConfigError for any other change of schema (dynamic to static drops inputs).
+/// @throws ConfigError for any other change of schema (dynamic to static drops inputs; to or
+///         from the paper schema, another graph, the message names both schemas).
 Model widenToSchema(const Model& model, GraphSchema schema);
 
 /// What runTraining() did.

@@ -84,7 +84,7 @@ class ParameterLayout {
   const std::vector<RgcnSlots>& rgcn() const { return rgcn_; }
   /// One entry per transposed convolution (none for 1d).
   const std::vector<DeconvSlots>& deconvs() const { return deconvs_; }
-  /// R, the relations of every layer (kNumRelations).
+  /// R, the relations of every layer: numRelations(schema), 24 (schemas 1, 2) or 30 (paper).
   int numRelations() const { return num_relations_; }
   /// B, the basis matrices of every layer.
   int numBases() const { return num_bases_; }
