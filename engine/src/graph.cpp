@@ -163,6 +163,32 @@ void forEachWallSegment(const std::vector<Point2>& room, double max_len, F&& f) 
   }
 }
 
+// Calls human_human(a, b) for each interaction between two humans and human_object(human, object)
+// for each between a human and an object, with their node indices in g (laid out by
+// layoutNodes). Links naming an unknown id, an entity and itself, or two objects are skipped.
+// Ids are looked up linearly: scenes hold at most a few hundred.
+template <typename HumanHuman, typename HumanObject>
+void forEachInteraction(const Scene& scene, const Graph& g, HumanHuman&& human_human,
+                        HumanObject&& human_object) {
+  const auto nodeOf = [&](EntityId id) -> int {
+    for (int k = 0; k < g.num_humans; ++k)
+      if (scene.humans[k].id == id) return g.first_human + k;
+    for (int k = 0; k < g.num_objects; ++k)
+      if (scene.objects[k].id == id) return g.first_object + k;
+    return -1;
+  };
+  for (const Interaction& it : scene.interactions) {
+    const int a = nodeOf(it.a), b = nodeOf(it.b);
+    if (a < 0 || b < 0 || a == b) continue;
+    const bool ha = g.types[a] == NodeType::Human, hb = g.types[b] == NodeType::Human;
+    if (ha && hb) {
+      human_human(a, b);
+    } else if (ha || hb) {
+      human_object(ha ? a : b, ha ? b : a);
+    }
+  }
+}
+
 void setPose(float* row, int block, double x, double y, double yaw, double scale) {
   row[block + 0] = static_cast<float>(x / scale);
   row[block + 1] = static_cast<float>(y / scale);
@@ -346,19 +372,15 @@ Graph GraphBuilder::build(const Scene& scene) const {
   return g;
 }
 
-void GraphBuilder::build(const Scene& scene, Graph& g) const {
-  if (geometry_.schema == GraphSchema::Paper) return buildPaper(scene, g);
+// The node layout every schema shares (grid, room, humans, objects, walls), the grid's features
+// copied in, every other feature 0, and `num_relations` relations (their edges are the caller's).
+void GraphBuilder::layoutNodes(const Scene& scene, int num_walls, int num_relations,
+                               Graph& g) const {
   const GraphGeometry& geo = geometry_;
   const int grid_nodes = geo.with_grid ? geo.grid_n * geo.grid_n : 0;
-  int num_walls = 0;
-  forEachWallSegment(
-      scene.room, geo.max_wall_segment_m,
-      [&](const Point2&, const Point2&, const Point2&, const Point2&) { ++num_walls; });
-
   g.grid_n = geo.with_grid ? geo.grid_n : 0;
   g.schema = geo.schema;
   g.num_features = num_features_;
-  const auto nf = static_cast<std::size_t>(num_features_);
   g.room_node = grid_nodes;
   g.first_human = g.room_node + 1;
   g.num_humans = static_cast<int>(scene.humans.size());
@@ -369,9 +391,20 @@ void GraphBuilder::build(const Scene& scene, Graph& g) const {
   g.num_nodes = g.first_wall + num_walls;
 
   g.types.assign(g.num_nodes, NodeType::Grid);
-  g.features.assign(static_cast<std::size_t>(g.num_nodes) * nf, 0.0f);
+  g.features.assign(static_cast<std::size_t>(g.num_nodes) * num_features_, 0.0f);
   if (grid_nodes > 0) std::copy(grid_features_.begin(), grid_features_.end(), g.features.begin());
-  g.relations.resize(kNumRelations);
+  g.relations.resize(num_relations);
+}
+
+void GraphBuilder::build(const Scene& scene, Graph& g) const {
+  if (geometry_.schema == GraphSchema::Paper) return buildPaper(scene, g);
+  const GraphGeometry& geo = geometry_;
+  int num_walls = 0;
+  forEachWallSegment(
+      scene.room, geo.max_wall_segment_m,
+      [&](const Point2&, const Point2&, const Point2&, const Point2&) { ++num_walls; });
+  layoutNodes(scene, num_walls, kNumRelations, g);
+  const auto nf = static_cast<std::size_t>(num_features_);
   for (int r = 0; r < kNumRelations; ++r) {
     if (geo.with_grid && r >= static_cast<int>(Relation::GridSelf)) {
       g.relations[r] = grid_edges_[r];
@@ -443,27 +476,16 @@ void GraphBuilder::build(const Scene& scene, Graph& g) const {
         }
       });
 
-  // Interactions: entity id -> node by linear search (scenes hold at most a few hundred ids).
-  const auto nodeOf = [&](EntityId id) -> int {
-    for (int k = 0; k < g.num_humans; ++k)
-      if (scene.humans[k].id == id) return g.first_human + k;
-    for (int k = 0; k < g.num_objects; ++k)
-      if (scene.objects[k].id == id) return g.first_object + k;
-    return -1;
-  };
-  for (const Interaction& it : scene.interactions) {
-    const int a = nodeOf(it.a), b = nodeOf(it.b);
-    if (a < 0 || b < 0 || a == b) continue;
-    const bool ha = g.types[a] == NodeType::Human, hb = g.types[b] == NodeType::Human;
-    if (ha && hb) {
-      addEdge(g, Relation::HumanHuman, a, b);
-      addEdge(g, Relation::HumanHuman, b, a);
-    } else if (ha || hb) {
-      const int human = ha ? a : b, object = ha ? b : a;
-      addEdge(g, Relation::HumanToObject, human, object);
-      addEdge(g, Relation::ObjectToHuman, object, human);
-    }
-  }
+  forEachInteraction(
+      scene, g,
+      [&](int a, int b) {
+        addEdge(g, Relation::HumanHuman, a, b);
+        addEdge(g, Relation::HumanHuman, b, a);
+      },
+      [&](int human, int object) {
+        addEdge(g, Relation::HumanToObject, human, object);
+        addEdge(g, Relation::ObjectToHuman, object, human);
+      });
   for (int r = 0; r < kNumRelations; ++r) {
     if (!(geo.with_grid && r >= static_cast<int>(Relation::GridSelf))) finalize(g.relations[r]);
   }
@@ -476,28 +498,11 @@ void GraphBuilder::build(const Scene& scene, Graph& g) const {
 // xPos / 500 = -y / 5 and -yPos / 500 = x / 5 with p = position_scale_m = 5 m.
 void GraphBuilder::buildPaper(const Scene& scene, Graph& g) const {
   const GraphGeometry& geo = geometry_;
-  const int grid_nodes = geo.with_grid ? geo.grid_n * geo.grid_n : 0;
   int num_walls = 0;
   forEachPaperWallPiece(scene.room, geo.max_wall_segment_m,
                         [&](const Point2&, const Point2&) { ++num_walls; });
-
-  g.grid_n = geo.with_grid ? geo.grid_n : 0;
-  g.schema = geo.schema;
-  g.num_features = num_features_;
+  layoutNodes(scene, num_walls, kNumRelationsPaper, g);
   const auto nf = static_cast<std::size_t>(num_features_);
-  g.room_node = grid_nodes;
-  g.first_human = g.room_node + 1;
-  g.num_humans = static_cast<int>(scene.humans.size());
-  g.first_object = g.first_human + g.num_humans;
-  g.num_objects = static_cast<int>(scene.objects.size());
-  g.first_wall = g.first_object + g.num_objects;
-  g.num_walls = num_walls;
-  g.num_nodes = g.first_wall + num_walls;
-
-  g.types.assign(g.num_nodes, NodeType::Grid);
-  g.features.assign(static_cast<std::size_t>(g.num_nodes) * nf, 0.0f);
-  if (grid_nodes > 0) std::copy(grid_features_.begin(), grid_features_.end(), g.features.begin());
-  g.relations.resize(kNumRelationsPaper);
   for (int r = 0; r < kNumRelationsPaper; ++r) {
     if (geo.with_grid && !grid_edges_[r].src.empty()) {
       g.relations[r] = grid_edges_[r];
@@ -518,6 +523,14 @@ void GraphBuilder::buildPaper(const Scene& scene, Graph& g) const {
   // The authors' feature x and y of a robot-frame point (see above).
   const auto fx = [&](const Point2& q) { return -q.y() / p + 0.0; };
   const auto fy = [&](const Point2& q) { return q.x() / p; };
+  // A pose block: the point's feature x, y, then sin t, cos t of the authors' angle t.
+  const auto setPaperPose = [&](int node, int block, const Point2& q, double t) {
+    float* r = row(node);
+    r[block + 0] = static_cast<float>(fx(q));
+    r[block + 1] = static_cast<float>(fy(q));
+    r[block + 2] = static_cast<float>(std::sin(t));
+    r[block + 3] = static_cast<float>(std::cos(t));
+  };
   // Grounding: cx = int(xPos * n / A + n / 2), cy likewise from yPos, truncating toward zero as
   // the authors' int() does, so up to one cell beyond the left and the ahead edge still lands in
   // column or row 0. Row cy is this engine's i, column cx its j.
@@ -547,11 +560,7 @@ void GraphBuilder::buildPaper(const Scene& scene, Graph& g) const {
     const int node = g.first_human + k;
     const Point2 q(hu.x, hu.y);
     setType(node, NodeType::Human);
-    float* r = row(node);
-    r[feature::kHuman + 0] = static_cast<float>(fx(q));
-    r[feature::kHuman + 1] = static_cast<float>(fy(q));
-    r[feature::kHuman + 2] = static_cast<float>(std::sin(-hu.yaw));
-    r[feature::kHuman + 3] = static_cast<float>(std::cos(-hu.yaw));
+    setPaperPose(node, feature::kHuman, q, -hu.yaw);
     add(PaperRelation::HumanToRoom, node, g.room_node);
     add(PaperRelation::RoomToHuman, g.room_node, node);
     add(PaperRelation::HumanSelf, node, node);
@@ -562,11 +571,7 @@ void GraphBuilder::buildPaper(const Scene& scene, Graph& g) const {
     const int node = g.first_object + k;
     const Point2 q(ob.x, ob.y);
     setType(node, NodeType::Object);
-    float* r = row(node);
-    r[feature::kObject + 0] = static_cast<float>(fx(q));
-    r[feature::kObject + 1] = static_cast<float>(fy(q));
-    r[feature::kObject + 2] = static_cast<float>(std::sin(-ob.yaw));
-    r[feature::kObject + 3] = static_cast<float>(std::cos(-ob.yaw));
+    setPaperPose(node, feature::kObject, q, -ob.yaw);
     add(PaperRelation::ObjectToRoom, node, g.room_node);
     add(PaperRelation::RoomToObject, g.room_node, node);
     add(PaperRelation::ObjectSelf, node, node);
@@ -580,38 +585,24 @@ void GraphBuilder::buildPaper(const Scene& scene, Graph& g) const {
                           // a = atan2(d_x, d_y) of the screen direction: d_x = -100 d.y, d_y = -100
                           // d.x.
                           const double a = std::atan2(-d.y(), -d.x());
-                          float* r = row(node);
-                          r[feature::kWall + 0] = static_cast<float>(fx(mid));
-                          r[feature::kWall + 1] = static_cast<float>(fy(mid));
-                          r[feature::kWall + 2] = static_cast<float>(std::sin(a));
-                          r[feature::kWall + 3] = static_cast<float>(std::cos(a));
+                          setPaperPose(node, feature::kWall, mid, a);
                           add(PaperRelation::WallToRoom, node, g.room_node);
                           add(PaperRelation::RoomToWall, g.room_node, node);
                           add(PaperRelation::WallSelf, node, node);
                           ground(node, mid, PaperRelation::WallToGrid, PaperRelation::GridToWall);
                         });
 
-  const auto nodeOf = [&](EntityId id) -> int {
-    for (int k = 0; k < g.num_humans; ++k)
-      if (scene.humans[k].id == id) return g.first_human + k;
-    for (int k = 0; k < g.num_objects; ++k)
-      if (scene.objects[k].id == id) return g.first_object + k;
-    return -1;
-  };
   // Each link a -> b and b -> a, a pair listed twice twice. Object-object links have no relation.
-  for (const Interaction& it : scene.interactions) {
-    const int a = nodeOf(it.a), b = nodeOf(it.b);
-    if (a < 0 || b < 0 || a == b) continue;
-    const bool ha = g.types[a] == NodeType::Human, hb = g.types[b] == NodeType::Human;
-    if (ha && hb) {
-      add(PaperRelation::HumanToHuman, a, b);
-      add(PaperRelation::HumanToHuman, b, a);
-    } else if (ha || hb) {
-      const int human = ha ? a : b, object = ha ? b : a;
-      add(PaperRelation::HumanToObject, human, object);
-      add(PaperRelation::ObjectToHuman, object, human);
-    }
-  }
+  forEachInteraction(
+      scene, g,
+      [&](int a, int b) {
+        add(PaperRelation::HumanToHuman, a, b);
+        add(PaperRelation::HumanToHuman, b, a);
+      },
+      [&](int human, int object) {
+        add(PaperRelation::HumanToObject, human, object);
+        add(PaperRelation::ObjectToHuman, object, human);
+      });
   const auto inverse = [](int count) {
     return count > 0 ? 1.0f / static_cast<float>(count) : 1.0f;
   };

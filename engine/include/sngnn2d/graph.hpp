@@ -219,6 +219,7 @@ class GraphBuilder {
   std::vector<std::array<Point2, 2>> wallSegments(const std::vector<Point2>& room) const;
 
  private:
+  void layoutNodes(const Scene& scene, int num_walls, int num_relations, Graph& g) const;
   void buildPaper(const Scene& scene, Graph& g) const;
 
   GraphGeometry geometry_;
