@@ -92,6 +92,25 @@ mkdir -p "$work/1d" "$work/2d"
 seed=2024
 # Runs a sngnn2d command; its exit status 1 (some inputs left out, the rest done) is success.
 done_or_some_skipped() { "$@" || [ $? -eq 1 ]; }
+# Metrics of model $1 on data $2 (`sngnn2d eval`'s JSON object).
+evaluate() { done_or_some_skipped "$tool" eval --model "$1" --data "$2"; }
+# evaluate on SocNav1 dev (the centre pixel against the human score), or null without SocNav1.
+socnav1_dev_or_null() {
+  if [ -f "$data/dev.jsonl" ]; then evaluate "$1" "$data/dev.jsonl"; else echo null; fi
+}
+# Runs training command "$@" once into run folder $1: its summary goes to $1/done.json, written
+# only when the command succeeds, so a rerun skips a finished step and resumes an interrupted one
+# (the trainer resumes from $1/last.ckpt). Prints the summary.
+train_once() {
+  local dir="$1"
+  shift
+  mkdir -p "$dir"
+  if [ ! -f "$dir/done.json" ]; then
+    done_or_some_skipped "$@" > "$dir/done.json.tmp" || return 1
+    mv "$dir/done.json.tmp" "$dir/done.json"
+  fi
+  cat "$dir/done.json"
+}
 
 # Splits scene file $1 by line into $2/train.jsonl, dev.jsonl, test.jsonl of $3, $4, $5 lines.
 split_scenes() {
@@ -106,13 +125,10 @@ else
   model1d="$work/1d/best.model"
   echo "== 1. SNGNN-1D on SocNav1"
 fi
-if [ "$model1d" = "$work/1d/best.model" ] && [ ! -f "$work/1d/done.json" ]; then
-  done_or_some_skipped "$tool" train-1d --train "$data/train.jsonl" --dev "$data/dev.jsonl" \
-    --out "$work/1d" --epochs $e1 --patience 12 --seed 1 "${limit1[@]}" "${w1[@]}" \
-    > "$work/1d/done.json.tmp" || exit 1
-  mv "$work/1d/done.json.tmp" "$work/1d/done.json"
+if [ "$model1d" = "$work/1d/best.model" ]; then
+  train_once "$work/1d" "$tool" train-1d --train "$data/train.jsonl" --dev "$data/dev.jsonl" \
+    --out "$work/1d" --epochs $e1 --patience 12 --seed 1 "${limit1[@]}" "${w1[@]}" || exit 1
 fi
-if [ "$model1d" = "$work/1d/best.model" ]; then cat "$work/1d/done.json"; fi
 
 if [ $static -eq 1 ]; then
 echo "== 2. scenes drawn as SocNav1 drew them"
@@ -131,16 +147,11 @@ for split in train dev test; do
 done
 
 echo "== 4. SNGNN-2D on the bootstrapped maps"
-if [ ! -f "$work/2d/done.json" ]; then
-  done_or_some_skipped "$tool" train-2d --train "$work/bootstrap/train" \
-    --dev "$work/bootstrap/dev" --out "$work/2d" --epochs $e2 --seed 1 --max-minutes "$max2d" \
-    "${b2[@]}" "${w2[@]}" > "$work/2d/done.json.tmp" || exit 1
-  mv "$work/2d/done.json.tmp" "$work/2d/done.json"
-fi
-cat "$work/2d/done.json"
+train_once "$work/2d" "$tool" train-2d --train "$work/bootstrap/train" \
+  --dev "$work/bootstrap/dev" --out "$work/2d" --epochs $e2 --seed 1 --max-minutes "$max2d" \
+  "${b2[@]}" "${w2[@]}" || exit 1
 
 echo "== 5. metrics"
-evaluate() { done_or_some_skipped "$tool" eval --model "$1" --data "$2"; }
 m1=$(evaluate "$work/1d/best.model" "$data/dev.jsonl") || exit 1
 m2_train=$(evaluate "$work/2d/best.model" "$work/bootstrap/train") || exit 1
 m2_dev=$(evaluate "$work/2d/best.model" "$work/bootstrap/dev") || exit 1
@@ -168,15 +179,9 @@ if [ $paper -eq 1 ]; then
   # Issue 15: the same data, epochs and settings as step 4, only the graph differs (the paper
   # schema's 30 relations and the authors' features; the architecture options are step 4's).
   echo "== 5p. SNGNN-2D on graph schema 3 (paper) with step 4's data and settings"
-  mkdir -p "$work/2d-paper"
-  if [ ! -f "$work/2d-paper/done.json" ]; then
-    done_or_some_skipped "$tool" train-2d --train "$work/bootstrap/train" \
-      --dev "$work/bootstrap/dev" --out "$work/2d-paper" --graph-schema paper --epochs $e2 \
-      --seed 1 --max-minutes "$max2d" "${b2[@]}" "${w2[@]}" > "$work/2d-paper/done.json.tmp" \
-      || exit 1
-    mv "$work/2d-paper/done.json.tmp" "$work/2d-paper/done.json"
-  fi
-  cat "$work/2d-paper/done.json"
+  train_once "$work/2d-paper" "$tool" train-2d --train "$work/bootstrap/train" \
+    --dev "$work/bootstrap/dev" --out "$work/2d-paper" --graph-schema paper --epochs $e2 \
+    --seed 1 --max-minutes "$max2d" "${b2[@]}" "${w2[@]}" || exit 1
   p_dev=$(evaluate "$work/2d-paper/best.model" "$work/bootstrap/dev") || exit 1
   p_test=$(evaluate "$work/2d-paper/best.model" "$work/bootstrap/test") || exit 1
   p_centre=$(evaluate "$work/2d-paper/best.model" "$data/dev.jsonl") || exit 1
@@ -219,23 +224,14 @@ if [ $dynamic -eq 1 ]; then
   # which reproduces it, has a map MSE of 0.00092 on the dynamic dev set and 0.00165 on its
   # mirror), so mirrored samples teach a symmetrised map that the dev labels count as error; with
   # --mirror the dev MSE stayed above the static model's for the 3 epochs run (docs/dynamics.md).
-  mkdir -p "$dyn/student"
-  if [ ! -f "$dyn/student/done.json" ]; then
-    done_or_some_skipped "$tool" train-2d --train "$dyn/bootstrap/train" --dev "$dyn/bootstrap/dev" \
-      --out "$dyn/student" --graph-schema dynamic --init "$model2d" --epochs $ed \
-      --seed 1 --max-minutes "$maxdyn" "${bd[@]}" > "$dyn/student/done.json.tmp" || exit 1
-    mv "$dyn/student/done.json.tmp" "$dyn/student/done.json"
-  fi
-  cat "$dyn/student/done.json"
-  evaluate() { done_or_some_skipped "$tool" eval --model "$1" --data "$2"; }
+  train_once "$dyn/student" "$tool" train-2d --train "$dyn/bootstrap/train" \
+    --dev "$dyn/bootstrap/dev" --out "$dyn/student" --graph-schema dynamic --init "$model2d" \
+    --epochs $ed --seed 1 --max-minutes "$maxdyn" "${bd[@]}" || exit 1
   s_test=$(evaluate "$dyn/student/best.model" "$dyn/bootstrap/test") || exit 1
   s_dev=$(evaluate "$dyn/student/best.model" "$dyn/bootstrap/dev") || exit 1
   st_test=$(evaluate "$model2d" "$dyn/bootstrap/test") || exit 1
   st_dev=$(evaluate "$model2d" "$dyn/bootstrap/dev") || exit 1
-  s_centre="null"
-  if [ -f "$data/dev.jsonl" ]; then
-    s_centre=$(evaluate "$dyn/student/best.model" "$data/dev.jsonl") || exit 1
-  fi
+  s_centre=$(socnav1_dev_or_null "$dyn/student/best.model") || exit 1
   cat > "$dyn/metrics.json" <<EOF
 {
 "student_dynamic_test": $s_test,
@@ -270,23 +266,15 @@ EOF
     done_or_some_skipped "$tool" bootstrap --model "$model1d" "${threads[@]}" --dynamic \
       --scenes "$snap/scenes/$split.jsonl" --out "$snap/bootstrap/$split" || exit 1
   done
-  mkdir -p "$snap/student"
-  if [ ! -f "$snap/student/done.json" ]; then
-    done_or_some_skipped "$tool" train-2d --train "$dyn/bootstrap/train" \
-      --extra-train "$snap/bootstrap/train" --dev "$dyn/bootstrap/dev" --out "$snap/student" \
-      --graph-schema dynamic --init "$dyn/student/best.model" --epochs $es --seed 2 \
-      --max-minutes "$maxdyn" "${bs8[@]}" > "$snap/student/done.json.tmp" || exit 1
-    mv "$snap/student/done.json.tmp" "$snap/student/done.json"
-  fi
-  cat "$snap/student/done.json"
+  train_once "$snap/student" "$tool" train-2d --train "$dyn/bootstrap/train" \
+    --extra-train "$snap/bootstrap/train" --dev "$dyn/bootstrap/dev" --out "$snap/student" \
+    --graph-schema dynamic --init "$dyn/student/best.model" --epochs $es --seed 2 \
+    --max-minutes "$maxdyn" "${bs8[@]}" || exit 1
   f_test=$(evaluate "$snap/student/best.model" "$dyn/bootstrap/test") || exit 1
   f_dev=$(evaluate "$snap/student/best.model" "$dyn/bootstrap/dev") || exit 1
   f_snap_test=$(evaluate "$snap/student/best.model" "$snap/bootstrap/test") || exit 1
   s_snap_test=$(evaluate "$dyn/student/best.model" "$snap/bootstrap/test") || exit 1
-  f_centre="null"
-  if [ -f "$data/dev.jsonl" ]; then
-    f_centre=$(evaluate "$snap/student/best.model" "$data/dev.jsonl") || exit 1
-  fi
+  f_centre=$(socnav1_dev_or_null "$snap/student/best.model") || exit 1
   cat > "$snap/metrics.json" <<EOF
 {
 "shipped_dynamic_test": $f_test,
