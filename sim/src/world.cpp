@@ -51,9 +51,14 @@ const std::vector<std::string>& scenarioNames() {
 
 void WorldOptions::validate() const {
   constexpr const char* kWhere = "WorldOptions::validate";
+  // `field` = v is finite and >= bound (`bound_name` in the message).
+  const auto atLeast = [&](double v, double bound, std::string_view bound_name,
+                           std::string_view field) {
+    check::that(std::isfinite(v) && v >= bound, kWhere, field, v,
+                "must be finite and >= " + std::string(bound_name));
+  };
   check::positive(room_side_min_m, kWhere, "room_side_min_m");
-  check::that(std::isfinite(room_side_max_m) && room_side_max_m >= room_side_min_m, kWhere,
-              "room_side_max_m", room_side_max_m, "must be finite and >= room_side_min_m");
+  atLeast(room_side_max_m, room_side_min_m, "room_side_min_m", "room_side_max_m");
   check::inRange(l_shape_probability, 0.0, 1.0, kWhere, "l_shape_probability");
   check::positive(l_arm_min_m, kWhere, "l_arm_min_m");
   check::positive(l_notch_min_m, kWhere, "l_notch_min_m");
@@ -83,36 +88,23 @@ void WorldOptions::validate() const {
   check::nonNegative(robot_planner_inflation_m, kWhere, "robot_planner_inflation_m");
   check::that(max_attempts >= 1, kWhere, "max_attempts", max_attempts, "must be >= 1");
   // The walker scenarios. A corridor must leave the walker its wall clearance on its line.
-  check::that(std::isfinite(corridor_width_m) && corridor_width_m >= 2.0 * walker_wall_clearance_m,
-              kWhere, "corridor_width_m", corridor_width_m,
-              "must be finite and >= 2 * walker_wall_clearance_m");
+  atLeast(corridor_width_m, 2.0 * walker_wall_clearance_m, "2 * walker_wall_clearance_m",
+          "corridor_width_m");
   check::positive(corridor_path_min_m, kWhere, "corridor_path_min_m");
-  check::that(std::isfinite(corridor_path_max_m) && corridor_path_max_m >= corridor_path_min_m,
-              kWhere, "corridor_path_max_m", corridor_path_max_m,
-              "must be finite and >= corridor_path_min_m");
+  atLeast(corridor_path_max_m, corridor_path_min_m, "corridor_path_min_m", "corridor_path_max_m");
   check::positive(corridor_end_min_m, kWhere, "corridor_end_min_m");
-  check::that(std::isfinite(corridor_end_max_m) && corridor_end_max_m >= corridor_end_min_m, kWhere,
-              "corridor_end_max_m", corridor_end_max_m, "must be finite and >= corridor_end_min_m");
-  check::that(
-      std::isfinite(overtake_width_min_m) && overtake_width_min_m >= 2.0 * walker_wall_clearance_m,
-      kWhere, "overtake_width_min_m", overtake_width_min_m,
-      "must be finite and >= 2 * walker_wall_clearance_m");
-  check::that(std::isfinite(overtake_width_max_m) && overtake_width_max_m >= overtake_width_min_m,
-              kWhere, "overtake_width_max_m", overtake_width_max_m,
-              "must be finite and >= overtake_width_min_m");
+  atLeast(corridor_end_max_m, corridor_end_min_m, "corridor_end_min_m", "corridor_end_max_m");
+  atLeast(overtake_width_min_m, 2.0 * walker_wall_clearance_m, "2 * walker_wall_clearance_m",
+          "overtake_width_min_m");
+  atLeast(overtake_width_max_m, overtake_width_min_m, "overtake_width_min_m",
+          "overtake_width_max_m");
   check::positive(overtake_speed_min_mps, kWhere, "overtake_speed_min_mps");
-  check::that(
-      std::isfinite(overtake_speed_max_mps) && overtake_speed_max_mps >= overtake_speed_min_mps,
-      kWhere, "overtake_speed_max_mps", overtake_speed_max_mps,
-      "must be finite and >= overtake_speed_min_mps");
+  atLeast(overtake_speed_max_mps, overtake_speed_min_mps, "overtake_speed_min_mps",
+          "overtake_speed_max_mps");
   check::positive(crossing_path_min_m, kWhere, "crossing_path_min_m");
-  check::that(std::isfinite(crossing_path_max_m) && crossing_path_max_m >= crossing_path_min_m,
-              kWhere, "crossing_path_max_m", crossing_path_max_m,
-              "must be finite and >= crossing_path_min_m");
-  check::that(
-      std::isfinite(crossing_speed_max_mps) && crossing_speed_max_mps >= walker_speed_min_mps,
-      kWhere, "crossing_speed_max_mps", crossing_speed_max_mps,
-      "must be finite and >= walker_speed_min_mps");
+  atLeast(crossing_path_max_m, crossing_path_min_m, "crossing_path_min_m", "crossing_path_max_m");
+  atLeast(crossing_speed_max_mps, walker_speed_min_mps, "walker_speed_min_mps",
+          "crossing_speed_max_mps");
   check::nonNegative(crossing_timing_jitter_s, kWhere, "crossing_timing_jitter_s");
   check::positive(robot_nominal_speed_mps, kWhere, "robot_nominal_speed_mps");
   check::positive(robot_nominal_accel_mps2, kWhere, "robot_nominal_accel_mps2");
