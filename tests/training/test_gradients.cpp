@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <random>
 #include <string>
 
@@ -298,12 +299,10 @@ TEST(RgcnBackward, LatticeAndEdgePathsAgree) {
   EXPECT_LT(relativeError(a.h, b.h), 1e-12);
 }
 
-TEST(RgcnForward, MatchesEngineKernel) {
-  std::mt19937 rng(6);
-  GraphGeometry geo;
-  const Graph g = GraphBuilder(geo).build(randomScene(rng, 6, 3));
-  ArchitectureOptions arch;
-  Model m = initRandomModel(arch, 9);
+// The trainer's first R-GCN layer of model `m` (its biases randomised, so that they count) on
+// graph `g`, along each of `paths`, against the engine's kernel.
+void expectFirstLayerMatchesEngine(const Graph& g, Model m, std::mt19937& rng,
+                                   std::initializer_list<LatticePath> paths) {
   for (auto& [name, t] : m.tensors)
     for (float& v : t.data)
       if (name.find("bias") != std::string::npos)
@@ -314,13 +313,22 @@ TEST(RgcnForward, MatchesEngineKernel) {
   std::vector<float> scratch;
   rgcnForward(g, engine_layer, g.featureMatrix(),
               RowMap(expected.data(), expected.rows(), expected.cols()), scratch);
-  for (LatticePath path : {LatticePath::Im2col, LatticePath::Edges}) {
+  for (LatticePath path : paths) {
     Matrix<float> y(g.num_nodes, engine_layer.out);
     RgcnScratch<float> s;
     forwardRgcn<float>(g, net.rgcnWeights(0), g.featureMatrix(),
                        MatrixMap<float>(y.data(), y.rows(), y.cols()), s, path);
     EXPECT_TRUE(test::matricesNear(y, expected, 1e-5));
   }
+}
+
+TEST(RgcnForward, MatchesEngineKernel) {
+  std::mt19937 rng(6);
+  GraphGeometry geo;
+  const Graph g = GraphBuilder(geo).build(randomScene(rng, 6, 3));
+  ArchitectureOptions arch;
+  expectFirstLayerMatchesEngine(g, initRandomModel(arch, 9), rng,
+                                {LatticePath::Im2col, LatticePath::Edges});
 }
 
 // The paper schema's 30 relations never take the im2col lattice (which is the 24-relation
@@ -355,21 +363,7 @@ TEST(RgcnForward, MatchesEngineKernelOnPaperGraph) {
   Model m = initRandomModel(arch, 20);
   const Graph g = GraphBuilder(graphGeometryOf(m.header)).build(paperScene(rng));
   expectEveryPaperRelation(g);
-  for (auto& [name, t] : m.tensors)
-    for (float& v : t.data)
-      if (name.find("bias") != std::string::npos)
-        v = std::uniform_real_distribution<float>(-1, 1)(rng);
-  const RgcnLayer engine_layer = RgcnLayer::fromModel(m, 0, Activation::Elu);
-  Network<float> net(m);
-  RowMatrixXf expected(g.num_nodes, engine_layer.out);
-  std::vector<float> scratch;
-  rgcnForward(g, engine_layer, g.featureMatrix(),
-              RowMap(expected.data(), expected.rows(), expected.cols()), scratch);
-  Matrix<float> y(g.num_nodes, engine_layer.out);
-  RgcnScratch<float> s;
-  forwardRgcn<float>(g, net.rgcnWeights(0), g.featureMatrix(),
-                     MatrixMap<float>(y.data(), y.rows(), y.cols()), s);
-  EXPECT_TRUE(test::matricesNear(y, expected, 1e-5));
+  expectFirstLayerMatchesEngine(g, std::move(m), rng, {LatticePath::Im2col});
 }
 
 // ---- Transposed convolution -----------------------------------------------------------------
