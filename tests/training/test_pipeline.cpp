@@ -129,6 +129,26 @@ class TrainRecipe : public ::testing::Test {
     return path;
   }
 
+  // Bootstrap folders dir_/train and dir_/dev of `count` generated scenes each (generator seed
+  // `seed`, dev from scene 50 on), sampled from a small random SNGNN-1D, which is returned.
+  Model bootstrapTrainAndDev(std::uint64_t seed, std::size_t count,
+                             const GeneratorOptions& generator = {}) const {
+    BootstrapJob bs;
+    ArchitectureOptions a1;
+    a1.kind = ModelKind::Score1D;
+    a1.hidden_widths = {6, 6};
+    bs.model = initRandomModel(a1, 2);
+    bs.shard_size = 4;
+    bs.threads = 2;
+    for (const char* split : {"train", "dev"}) {
+      bs.scenes_file = dir_ / (std::string(split) + ".jsonl");
+      writeSceneFile(bs.scenes_file, seed, split[0] == 't' ? 0 : 50, count, generator);
+      bs.out_dir = dir_ / split;
+      runBootstrap(bs);
+    }
+    return bs.model;
+  }
+
   TrainJob tinyJob(ModelKind kind) const {
     TrainJob job;
     job.kind = kind;
@@ -179,19 +199,7 @@ TEST_F(TrainRecipe, OneDRunReportsTheEnginesFiguresOnBestModelAndResumes) {
 }
 
 TEST_F(TrainRecipe, TwoDRunOnABootstrappedSetAndWhatIsRefused) {
-  BootstrapJob bs;
-  ArchitectureOptions a1;
-  a1.kind = ModelKind::Score1D;
-  a1.hidden_widths = {6, 6};
-  bs.model = initRandomModel(a1, 2);
-  bs.shard_size = 4;
-  bs.threads = 2;
-  for (const char* split : {"train", "dev"}) {
-    writeSceneFile(dir_ / (std::string(split) + ".jsonl"), 17, split[0] == 't' ? 0 : 50, 6);
-    bs.scenes_file = dir_ / (std::string(split) + ".jsonl");
-    bs.out_dir = dir_ / split;
-    runBootstrap(bs);
-  }
+  const Model model_1d = bootstrapTrainAndDev(17, 6);
   TrainJob job = tinyJob(ModelKind::Map2D);
   job.train = dir_ / "train";
   job.dev = dir_ / "dev";
@@ -207,7 +215,7 @@ TEST_F(TrainRecipe, TwoDRunOnABootstrappedSetAndWhatIsRefused) {
   EXPECT_EQ(s.dev_mse, engineMse(engine, data.dev));
 
   // A 1d model to start a 2d run from, options out of range, data of the other kind.
-  saveModel(bs.model, dir_ / "one_d.model");
+  saveModel(model_1d, dir_ / "one_d.model");
   TrainJob bad = job;
   bad.init = dir_ / "one_d.model";
   EXPECT_THROW(initialModel(bad), ConfigError);
@@ -228,22 +236,10 @@ TEST_F(TrainRecipe, TwoDRunOnABootstrappedSetAndWhatIsRefused) {
 // followed by its mirror (velocities and map too), started from a static model widened with zero
 // weights for the velocity inputs.
 TEST_F(TrainRecipe, TwoDDynamicRunMirrorsSamplesAndWidensAStaticInit) {
-  BootstrapJob bs;
-  ArchitectureOptions a1;
-  a1.kind = ModelKind::Score1D;
-  a1.hidden_widths = {6, 6};
-  bs.model = initRandomModel(a1, 2);
-  bs.shard_size = 4;
-  bs.threads = 2;
   GeneratorOptions motion;
   motion.motion.enabled = true;
   motion.motion.standing_fraction = 0.0;
-  for (const char* split : {"train", "dev"}) {
-    writeSceneFile(dir_ / (std::string(split) + ".jsonl"), 19, split[0] == 't' ? 0 : 50, 5, motion);
-    bs.scenes_file = dir_ / (std::string(split) + ".jsonl");
-    bs.out_dir = dir_ / split;
-    runBootstrap(bs);
-  }
+  bootstrapTrainAndDev(19, 5, motion);
   TrainJob job = tinyJob(ModelKind::Map2D);
   job.train = dir_ / "train";
   job.dev = dir_ / "dev";
