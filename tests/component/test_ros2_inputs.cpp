@@ -111,6 +111,16 @@ people_msg::Person_ person(const std::string& name, const Point2& p, const Point
   return out;
 }
 
+/// A People_ message in `frame`, stamped `t_ns`, with `people`.
+people_msg::People_ peopleMsg(const std::string& frame, std::int64_t t_ns,
+                              std::vector<people_msg::Person_> people) {
+  people_msg::People_ m;
+  m.header().frame_id(frame);
+  m.header().stamp(timeOf(t_ns));
+  m.people(std::move(people));
+  return m;
+}
+
 comp::ComponentConfig inputConfig() {
   comp::ComponentConfig c = testConfig();
   c.native_input = false;
@@ -152,10 +162,7 @@ TEST(Ros2Inputs, PersonInMapAndInOdomGiveTheHandBuiltRobotFrameMap) {
   const Pose2D base = mapBase(t);
   const Point2 in_robot(2.0, 1.0);
   const Point2 in_map = toParent(base, in_robot);
-  people_msg::People_ m;
-  m.header().frame_id("map");
-  m.header().stamp(timeOf(t0 + 125'000'000LL));
-  m.people().push_back(person("", in_map));
+  people_msg::People_ m = peopleMsg("map", t0 + 125'000'000LL, {person("", in_map)});
   ASSERT_TRUE(waitUntil([&] {
     robot.people.write(m);
     return maps.waitFor([](const auto&) { return true; }, 300ms).has_value();
@@ -197,10 +204,7 @@ TEST(Ros2Inputs, MissingTransformAndStalePeopleAreCountedAndTheNextIsAnswered) {
   robot.publishTf(t0);
 
   // A frame TF does not know: counted, no map.
-  people_msg::People_ bad;
-  bad.header().frame_id("camera_nowhere");
-  bad.header().stamp(timeOf(t0));
-  bad.people().push_back(person("a", {1.0, 0.0}));
+  people_msg::People_ bad = peopleMsg("camera_nowhere", t0, {person("a", {1.0, 0.0})});
   ASSERT_TRUE(waitUntil([&] {
     robot.people.write(bad);
     return node.status().tf_failures >= 1;
@@ -330,11 +334,8 @@ TEST(Ros2Inputs, GroupedPeopleFaceEachOtherAndWallsComeFromTheMap) {
   robot.publishTf(t0);
 
   const Point2 a(1.5, 0.6), b(1.5, -0.6);  // robot frame
-  people_msg::People_ m;
-  m.header().frame_id("map");
-  m.header().stamp(timeOf(t0));
-  m.people().push_back(person("", toParent(base, a)));
-  m.people().push_back(person("", toParent(base, b)));
+  people_msg::People_ m =
+      peopleMsg("map", t0, {person("", toParent(base, a)), person("", toParent(base, b))});
   ASSERT_TRUE(waitUntil([&] {
     robot.people.write(m);
     return maps.waitFor([](const auto&) { return true; }, 300ms).has_value();
@@ -397,10 +398,7 @@ TEST(Ros2Inputs, AssembleRateRepeatsTheNewestPeopleUntilTheyAreTooOld) {
   auto& robot = rig.robot;
   const std::int64_t t0 = nowNs();
   robot.publishTf(t0);
-  people_msg::People_ m;
-  m.header().frame_id("map");
-  m.header().stamp(timeOf(t0));
-  m.people().push_back(person("", toParent(mapBase(0.0), {2.0, 0.5})));
+  people_msg::People_ m = peopleMsg("map", t0, {person("", toParent(mapBase(0.0), {2.0, 0.5}))});
   ASSERT_TRUE(robot.people.write(m));
   // One message, several scenes (20 Hz for about 0.6 s), then a stale count and silence.
   EXPECT_TRUE(waitUntil([&] { return node.status().stale_inputs >= 1; }, 5s));
@@ -436,10 +434,7 @@ TEST(Ros2Inputs, ObjectsFromTheFileAreInTheRobotFrame) {
   const std::int64_t t0 = nowNs();
   robot.publishTf(t0);
   const Point2 p_robot(-2.0, 1.0);
-  people_msg::People_ m;
-  m.header().frame_id("map");
-  m.header().stamp(timeOf(t0));
-  m.people().push_back(person("", toParent(base, p_robot)));
+  people_msg::People_ m = peopleMsg("map", t0, {person("", toParent(base, p_robot))});
   ASSERT_TRUE(waitUntil([&] {
     robot.people.write(m);
     return !maps.samples().empty();
