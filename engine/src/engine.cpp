@@ -160,16 +160,13 @@ struct Engine::Impl {
     auto t0 = Clock::now();
     validateScene(scene, options.limits);
     if (timing) *timing = InferTiming{microsSince(t0), 0.0, 0.0, 0};
-    const std::size_t k_times = motion.times_s.size();
-    ws.predicted.resize(k_times);
-    ws.maps.resize(k_times);
-    for (std::size_t k = 0; k < k_times; ++k) {
+    t0 = Clock::now();
+    predictScenes(scene, motion, ws.predicted);
+    if (timing) timing->graph_us += microsSince(t0);
+    ws.maps.resize(ws.predicted.size());
+    for (std::size_t k = 0; k < ws.predicted.size(); ++k) {
       t0 = Clock::now();
-      ws.predicted[k] = predictScene(scene, motion.times_s[k], motion);
-      std::size_t same = k;
-      for (std::size_t j = 0; j < k && same == k; ++j) {
-        if (sameHumans(ws.predicted[j], ws.predicted[k])) same = j;
-      }
+      const std::size_t same = firstWithSameHumans(ws.predicted, k);
       if (same < k) {
         ws.maps[k] = ws.maps[same];
         if (timing) timing->graph_us += microsSince(t0);

@@ -144,14 +144,20 @@ std::vector<Point2> predictedVelocities(const Scene& scene) {
   return velocity;
 }
 
-Scene predictScene(const Scene& scene, double t, const PredictionOptions& options) {
-  options.validate();
-  checkTime(t, "predictScene");
-  Scene out = scene;
-  const std::size_t n = scene.humans.size();
-  if (n == 0) return out;
-  const std::vector<Point2> velocity = predictedVelocities(scene);
+namespace {
 
+/// What the prediction of a scene is, whatever t: each human's (group) velocity and the time its
+/// group stops at a wall, looking up to `horizon` (horizon when it never does).
+struct Motion {
+  std::vector<Point2> velocity;
+  std::vector<double> stop;
+};
+
+/// `with_walls` false leaves every stop at `horizon` (for t = 0, where nobody has moved yet).
+Motion predictMotion(const Scene& scene, double horizon, bool with_walls,
+                     const PredictionOptions& options) {
+  const std::size_t n = scene.humans.size();
+  Motion m{predictedVelocities(scene), std::vector<double>(n, horizon)};
   // Groups again (those of predictedVelocities: equal velocities within a group), to stop together.
   std::unordered_map<EntityId, std::size_t> human_index;
   for (std::size_t i = 0; i < n; ++i) human_index.emplace(scene.humans[i].id, i);
@@ -161,26 +167,33 @@ Scene predictScene(const Scene& scene, double t, const PredictionOptions& option
     if (a != human_index.end() && b != human_index.end()) groups.unite(a->second, b->second);
   }
   // The time each group stops at: the earliest over its members and the walls.
-  const double horizon = std::max(t, options.times_s.back());
-  std::vector<double> stop(n, horizon);
+  std::vector<double> group_stop(n, horizon);
   const std::size_t walls = scene.room.size() >= 3 ? scene.room.size() : 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n && with_walls; ++i) {
     const Point2 p(scene.humans[i].x, scene.humans[i].y);
-    const Point2& v = velocity[i];
-    if (v.isZero(0.0) || t == 0.0) continue;
+    const Point2& v = m.velocity[i];
+    if (v.isZero(0.0)) continue;
     double until = horizon;
     for (std::size_t e = 0; e < walls; ++e) {
       const Point2& a = scene.room[e];
       const Point2& b = scene.room[(e + 1) % walls];
       until = std::min(until, timeToWall(p, v, a, b, options.wall_margin_m, horizon));
     }
-    double& group_stop = stop[groups.find(i)];
-    group_stop = std::min(group_stop, until);
+    double& stop = group_stop[groups.find(i)];
+    stop = std::min(stop, until);
   }
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n; ++i) m.stop[i] = group_stop[groups.find(i)];
+  return m;
+}
+
+/// The scene at time t under `motion`.
+Scene applyMotion(const Scene& scene, const Motion& motion, double t,
+                  const PredictionOptions& options) {
+  Scene out = scene;
+  for (std::size_t i = 0; i < scene.humans.size(); ++i) {
     Human& h = out.humans[i];
-    const Point2& v = velocity[i];
-    const double moved = std::min(t, stop[groups.find(i)]);
+    const Point2& v = motion.velocity[i];
+    const double moved = std::min(t, motion.stop[i]);
     h.x = scene.humans[i].x + v.x() * moved;
     h.y = scene.humans[i].y + v.y() * moved;
     if (t > 0.0 && v.norm() > options.heading_min_speed_mps) h.yaw = std::atan2(v.y(), v.x());
@@ -189,6 +202,31 @@ Scene predictScene(const Scene& scene, double t, const PredictionOptions& option
     h.vy = stopped ? 0.0 : v.y();
   }
   return out;
+}
+
+}  // namespace
+
+Scene predictScene(const Scene& scene, double t, const PredictionOptions& options) {
+  options.validate();
+  checkTime(t, "predictScene");
+  if (scene.humans.empty()) return scene;
+  const double horizon = std::max(t, options.times_s.back());
+  return applyMotion(scene, predictMotion(scene, horizon, t != 0.0, options), t, options);
+}
+
+void predictScenes(const Scene& scene, const PredictionOptions& options, std::vector<Scene>& out) {
+  options.validate();
+  out.resize(options.times_s.size());
+  if (scene.humans.empty()) {
+    for (Scene& s : out) s = scene;
+    return;
+  }
+  // Every t is at most the last time, so the horizon (and with it every stop) is the one
+  // predictScene uses for each of them; at t = 0 the stops do not matter (nobody has moved).
+  const Motion motion = predictMotion(scene, options.times_s.back(), true, options);
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    out[k] = applyMotion(scene, motion, options.times_s[k], options);
+  }
 }
 
 void combinePredictedMaps(std::span<const MapF> maps, const PredictionOptions& options, MapF& out) {
@@ -230,6 +268,13 @@ bool sameHumans(const Scene& a, const Scene& b) {
     }
   }
   return true;
+}
+
+std::size_t firstWithSameHumans(std::span<const Scene> scenes, std::size_t k) {
+  for (std::size_t j = 0; j < k; ++j) {
+    if (sameHumans(scenes[j], scenes[k])) return j;
+  }
+  return k;
 }
 
 }  // namespace sngnn2d

@@ -10,6 +10,7 @@
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/motion.hpp"
+#include "sngnn2d/socnav1.hpp"
 
 namespace sngnn2d {
 namespace {
@@ -32,6 +33,21 @@ EngineOptions rolloutOptions() {
   EngineOptions o;
   o.rollout = PredictionOptions{};
   return o;
+}
+
+TEST(Rollout, PredictScenesIsPredictSceneAtEveryTime) {
+  Scene s = walkerScene();
+  s.humans.push_back({4, 3.0, 0.0, 0.0, 2.0, 0.0});  // walks into the wall at x = 4 and stops
+  s.humans[1].vx = 0.5;                              // the pair walks together
+  const PredictionOptions motion;
+  std::vector<Scene> all;
+  predictScenes(s, motion, all);
+  ASSERT_EQ(all.size(), motion.times_s.size());
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    EXPECT_EQ(toSocNav1(all[k]), toSocNav1(predictScene(s, motion.times_s[k], motion))) << k;
+  }
+  EXPECT_EQ(firstWithSameHumans(all, 0), 0u);
+  EXPECT_EQ(firstWithSameHumans(all, 1), 1u);  // everybody but the stopped walker moves on
 }
 
 TEST(Rollout, RefusesUnusableOptionsAndVelocityAwareModels) {

@@ -24,15 +24,10 @@ DynamicTeacher& DynamicTeacher::operator=(DynamicTeacher&&) noexcept = default;
 
 void DynamicTeacher::label(const Scene& scene, MapF& out) {
   validateScene(scene, limits_);
-  const std::size_t k_times = options_.times_s.size();
-  predicted_.resize(k_times);
-  maps_.resize(k_times);
-  for (std::size_t k = 0; k < k_times; ++k) {
-    predicted_[k] = predictScene(scene, options_.times_s[k], options_);
-    std::size_t same = k;  // the objects and the room never move: compare the humans
-    for (std::size_t j = 0; j < k && same == k; ++j) {
-      if (sameHumans(predicted_[j], predicted_[k])) same = j;
-    }
+  predictScenes(scene, options_, predicted_);
+  maps_.resize(predicted_.size());
+  for (std::size_t k = 0; k < predicted_.size(); ++k) {
+    const std::size_t same = firstWithSameHumans(predicted_, k);
     if (same < k) {
       maps_[k] = maps_[same];
     } else {

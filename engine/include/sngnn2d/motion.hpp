@@ -30,6 +30,7 @@
 // discounted with time. It is not a human judgement of motion (SocNav1 rated static scenes only).
 #pragma once
 
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -78,10 +79,19 @@ std::vector<Point2> predictedVelocities(const Scene& scene);
 /// @throws ConfigError when `options` are unusable or t is negative or not finite.
 Scene predictScene(const Scene& scene, double t, const PredictionOptions& options = {});
 
+/// The predicted scenes of every time of options.times_s, in order: out[k] equals
+/// predictScene(scene, options.times_s[k], options), with the velocities and the wall stops
+/// computed once for all of them. `out` is resized.
+/// @throws ConfigError when `options` are unusable.
+void predictScenes(const Scene& scene, const PredictionOptions& options, std::vector<Scene>& out);
+
 /// True when the two scenes' humans are the same (ids, poses and velocities, exactly): a
 /// predicted scene equal to an earlier one need not be evaluated again (standing people, a group
 /// stopped at a wall). Objects and the room never move and are not compared.
 bool sameHumans(const Scene& a, const Scene& b);
+/// The index of the first of scenes[0..k) whose humans are those of scenes[k] (sameHumans), or k
+/// when none is: its map can be reused.
+std::size_t firstWithSameHumans(std::span<const Scene> scenes, std::size_t k);
 
 /// The combination rule on maps already computed: out = min_k (1 - w(t_k) (1 - maps[k])), with
 /// the term of t = 0 equal to maps[k] itself (see the top of this file). Each map kMapSize
