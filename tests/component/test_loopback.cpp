@@ -335,10 +335,20 @@ TEST(Loopback, Ros2NamespaceServesOccupancyGridAndRawCostMap) {
   TestReader<comp::msg::CostMap_PubSubType> raw(*app, "rt/robot1/costmap_raw",
                                                 "sngnn2d_ros2_default");
   ASSERT_TRUE(writer.waitForMatch() && grids.waitForMatch() && raw.waitForMatch());
-  ASSERT_TRUE(waitUntil([&] { return node.status().matched_scene_writers > 0; }));
+  // Discovery is not symmetric: the test's readers may see the node's writers before the node's
+  // writers see them, and a volatile map written in between reaches nobody.
+  ASSERT_TRUE(waitUntil([&] {
+    const auto s = node.status();
+    return s.matched_scene_writers > 0 && s.matched_map_readers >= 2;
+  }));
   auto scene = sceneMsg<comp::msg::Scene_>(makeScene(3), "", 5);  // robot id from the namespace
-  ASSERT_TRUE(writer.write(scene));
-  auto grid = grids.waitFor([](const auto&) { return true; });
+  // The ROS 2 scene reader is best effort (SensorDataQoS): resend until the grid comes, as a robot
+  // publishing at its scene rate would. The node answers each copy with the same map.
+  std::optional<comp::nav::OccupancyGrid_> grid;
+  for (int attempt = 0; attempt < 10 && !grid; ++attempt) {
+    ASSERT_TRUE(writer.write(scene));
+    grid = grids.waitFor([](const auto&) { return true; }, 1s);
+  }
   ASSERT_TRUE(grid.has_value());
   const MapF cost = expectedCost(scene);
   const auto expected = adapters::toOccupancyGrid(cost, {}, "base_link");
