@@ -29,3 +29,18 @@ if(SNGNN2D_BUILD_TESTS)
       FIXTURES_REQUIRED sngnn2d_dds)
   endif()
 endif()
+
+# bench/torch_compare.py (this engine against PyTorch, docs/performance.md) in its smoke mode, only
+# where Debian's python3-torch is installed (scripts/install-deps.sh --bench): it is not a default
+# dependency.
+if(SNGNN2D_BUILD_TESTS AND SNGNN2D_BUILD_TOOLS)
+  execute_process(COMMAND /usr/bin/python3 -c "import torch" RESULT_VARIABLE sngnn2d_torch_rc
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(sngnn2d_torch_rc EQUAL 0)
+    add_test(NAME bench_torch_compare_smoke
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/torch_compare.py --smoke
+                     --build ${CMAKE_BINARY_DIR})
+    # needs bench_engine and the sngnn2d tool of this build
+    set_tests_properties(bench_torch_compare_smoke PROPERTIES LABELS "bench_smoke" TIMEOUT 120)
+  endif()
+endif()

@@ -2,6 +2,13 @@
 # Installs the Debian 12 packages sngnn2d builds, tests and runs with. Idempotent: packages
 # already installed are left alone, and apt is not touched at all when nothing is missing.
 # Needs root (or sudo) only when something is missing.
+#
+#   bash scripts/install-deps.sh            the packages to build, test and run (default, small)
+#   bash scripts/install-deps.sh --bench    also what bench/torch_compare.py needs: Debian's
+#                                           python3-torch (about 1 GB with its dependencies) and
+#                                           libopenblas0-pthread (PyTorch's BLAS; installing it
+#                                           makes OpenBLAS the system's libblas.so.3 alternative)
+#   SNGNN2D_BENCH_DEPS=1 bash scripts/install-deps.sh   the same as --bench
 set -euo pipefail
 
 PACKAGES=(
@@ -14,6 +21,10 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   clang libclang-rt-14-dev llvm
 )
+# Opt-in only (docs/performance.md, "Against PyTorch"): never part of the default install.
+if [ "${1:-}" = "--bench" ] || [ "${SNGNN2D_BENCH_DEPS:-0}" = "1" ]; then
+  PACKAGES+=(python3-torch libopenblas0-pthread)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
