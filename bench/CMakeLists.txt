@@ -11,6 +11,11 @@ foreach(b IN LISTS benchmarks)
   add_executable(bench_${b} bench_${b}.cpp)
   target_link_libraries(bench_${b} PRIVATE sngnn2d::${b} benchmark::benchmark sngnn2d_build_flags)
 endforeach()
+if(TARGET bench_component)
+  # Benchmark-only QoS variants (SNGNN2D_BENCH_QOS), never installed.
+  target_compile_definitions(bench_component PRIVATE
+    SNGNN2D_BENCH_QOS_XML="${CMAKE_CURRENT_SOURCE_DIR}/bench_qos.xml")
+endif()
 
 # Each benchmark runs once in a short smoke mode in the test suite, so that none can rot unnoticed
 # (issue 16). The figures of these runs mean nothing (0.01 s per case); docs/performance.md has the

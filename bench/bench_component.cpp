@@ -8,7 +8,8 @@
 //   SNGNN2D_NODE=/path/to/sngnn2d_node  (default: ../component/sngnn2d_node beside this binary)
 //   SNGNN2D_BENCH_SECONDS=3             (measured time per case)
 //   SNGNN2D_BENCH_DOMAIN=61             (first domain: case k runs on domain + k)
-//   SNGNN2D_BENCH_QOS=sngnn2d_reliable  (data_writer / data_reader profile of scenes and maps)
+//   SNGNN2D_BENCH_QOS=sngnn2d_reliable  (data_writer / data_reader profile of scenes and maps: a
+//                                        shipped one or one of bench/bench_qos.xml)
 //   SNGNN2D_BENCH_CPUS=B,N              (pin this process to CPU B and the node to CPU N; unset:
 //                                        no pinning, the scheduler places both)
 //
@@ -99,6 +100,7 @@ const BenchConfig& config() {
     fs::create_directories(b.dir);
     sngnn2d::saveModel(sngnn2d::initRandomModel({}, 42), b.dir / "bench.model");
     comp::loadQosFile(comp::shippedQosFile());
+    comp::loadQosFile(SNGNN2D_BENCH_QOS_XML);  // bench/bench_qos.xml: SNGNN2D_BENCH_QOS variants
     std::atexit([] {
       std::error_code ec;
       fs::remove_all(config().dir, ec);
@@ -116,7 +118,9 @@ class Node {
     std::ofstream(yaml) << "qos: {participant: " << participant_profile
                         << ", scene_reader: " << config().qos
                         << ", costmap_writer: " << config().qos << "}\n"
-                        << "log_level: warning\nscene_expiry_s: 0\nstatus_period_s: 0\n";
+                        << "log_level: warning\nscene_expiry_s: 0\nstatus_period_s: 0\n"
+                        << "qos_files: [" << comp::shippedQosFile().string() << ", "
+                        << SNGNN2D_BENCH_QOS_XML << "]\n";
     std::vector<std::string> args = {config().node.string(),
                                      "--model",
                                      (config().dir / "bench.model").string(),
@@ -309,7 +313,7 @@ void BM_EndToEnd(benchmark::State& state) {
     if (trace) {
       std::fprintf(trace, "B %u %.1f %.1f %.1f %.1f %.1f\n", s, us(t.at.time_since_epoch()),
                    us(t.returned.time_since_epoch()), us(a.at.time_since_epoch()), a.engine_us,
-                   a.latency_us - stamp);
+                   stamp + a.latency_us);
     }
   }
   if (trace) std::fclose(trace);
