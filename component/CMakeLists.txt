@@ -25,6 +25,8 @@ sngnn2d_add_library(NAME component
   src/component.cpp
   src/component_worker.cpp
   src/component_status.cpp
+  src/component_fleet.cpp
+  src/fleet.cpp
   src/costmap_client.cpp
   src/ros2_inputs.cpp
 )

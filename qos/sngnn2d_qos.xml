@@ -209,6 +209,57 @@
       </qos>
     </data_reader>
 
+    <!-- fleet: as sngnn2d_realtime_exclusive with MANUAL_BY_TOPIC liveliness (asserted by every
+         map written) and a lease of 0.5 s, the fleet's default (docs/fleet.md). Fast DDS 2.9
+         watches a remote writer's liveliness with the READER's kind and lease, and lets any alive
+         AUTOMATIC writer assert every AUTOMATIC writer (eProsima/Fast-DDS#4373): a reader of a
+         fleet's maps must ask for MANUAL_BY_TOPIC and the fleet's lease to fail over within it.
+         The node's map writers in a fleet get this whatever their profile. -->
+    <data_writer profile_name="sngnn2d_realtime_fleet">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>1</sec><nanosec>0</nanosec></period></deadline>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <ownershipStrength><value>0</value></ownershipStrength>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>500000000</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>125000000</nanosec></announcement_period>
+        </liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="sngnn2d_realtime_fleet">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>64</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <deadline><period><sec>2</sec><nanosec>0</nanosec></period></deadline>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>500000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
+
     <!-- reliable: every sample of the last 10 per robot is delivered or retried. -->
     <data_writer profile_name="sngnn2d_reliable">
       <topic>

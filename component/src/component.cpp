@@ -96,8 +96,10 @@ void Component::Impl::createEntities() {
     if (config_.ownership_strength >= 0) {
       qos.ownership_strength().value = static_cast<std::uint32_t>(config_.ownership_strength);
     }
+    if (fleetEnabled()) qos = fleetMapWriterQos(std::move(qos), true);
     costmap_writer_ = makeWriter(*publisher_, *costmap_topic_, qos, &map_writer_listener_);
   }
+  if (fleetEnabled()) createFleetEntities();
   if (o.status) {
     status_topic_ = makeTopic(participant_, t.status, kStatusTypeName);
     status_writer_ = makeWriter(*publisher_, *status_topic_, writerQos(q.status_writer),
@@ -182,6 +184,7 @@ void Component::Impl::stop() {
     // No more callbacks into us, then no more work, then the entities.
     if (ros2_inputs_) ros2_inputs_->stop();  // its readers and timer: no more assembled scenes
     if (scene_reader_) scene_reader_->set_listener(nullptr);
+    if (fleet_reader_) fleet_reader_->set_listener(nullptr);
     for (auto& r : ros2_) {
       if (r->reader) r->reader->set_listener(nullptr);
     }
@@ -195,6 +198,7 @@ void Component::Impl::stop() {
       if (w.joinable()) w.join();
     }
     if (status_thread_.joinable()) status_thread_.join();
+    if (fleet_thread_.joinable()) fleet_thread_.join();
     scene_reader_.reset();  // (ros2_inputs_ stays: stopped, it keeps its counters for status())
     for (auto& r : ros2_) {
       r->reader.reset();
@@ -206,7 +210,14 @@ void Component::Impl::stop() {
     }
     ros2_by_id_.clear();
     ros2_.clear();
-    costmap_writer_.reset();
+    fleet_reader_.reset();
+    fleet_writer_.reset();  // its disposal tells the other members at once that this one left
+    fleet_topic_.reset();
+    {
+      std::lock_guard lock(fleet_mutex_);  // no map write is routed after this
+      backup_costmap_writer_.reset();
+      costmap_writer_.reset();
+    }
     status_writer_.reset();
     scene_topic_.reset();
     costmap_topic_.reset();

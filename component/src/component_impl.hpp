@@ -10,6 +10,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <fastdds/dds/core/status/IncompatibleQosStatus.hpp>
+#include <fastdds/dds/core/status/LivelinessChangedStatus.hpp>
 #include <fastdds/dds/core/status/SampleRejectedStatus.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -26,6 +27,7 @@
 #include "ros2_inputs.hpp"
 #include "sngnn2d/component/component.hpp"
 #include "sngnn2d/component/dds_ptr.hpp"
+#include "sngnn2d/component/fleet.hpp"
 #include "sngnn2d/component/keyed_types.hpp"
 #include "sngnn2d/component/latest_queue.hpp"
 #include "sngnn2d/component/messages.hpp"
@@ -154,6 +156,21 @@ struct Component::Impl {
     bool map_writer_;
   };
 
+  // Listener of the fleet member reader (component_fleet.cpp): members' samples, their
+  // liveliness and their going update the alive set.
+  class FleetListener : public dds::DataReaderListener {
+   public:
+    explicit FleetListener(Impl& impl) : impl_(impl) {}
+    void on_data_available(dds::DataReader* reader) override;
+    void on_liveliness_changed(dds::DataReader* reader,
+                               const dds::LivelinessChangedStatus& status) override;
+    void on_subscription_matched(dds::DataReader* reader,
+                                 const dds::SubscriptionMatchedStatus& status) override;
+
+   private:
+    Impl& impl_;
+  };
+
   // --- construction and entities (component.cpp) ----------------------------------------------
 
   Impl(dds::DomainParticipant& participant, ComponentConfig config,
@@ -219,6 +236,33 @@ struct Component::Impl {
   void process(Job& job, MapF& acceptability, MapF& cost, msg::KeyedCostMap_& keyed,
                msg::CostMap_& raw, nav::OccupancyGrid_& grid);
 
+  // --- fleet (component_fleet.cpp) ------------------------------------------------------------
+
+  bool fleetEnabled() const { return !config_.fleet.empty(); }
+  // The QoS of a native map writer in the fleet: exclusive ownership with the primary or the
+  // backup strength, liveliness lease fleet_lease_s.
+  dds::DataWriterQos fleetMapWriterQos(dds::DataWriterQos qos, bool primary) const;
+  // The member writer and reader on topics.fleet, and the backup map writer.
+  void createFleetEntities();
+  // Whether this node takes `robot`'s scenes: always without a fleet; in a fleet when it is the
+  // robot's primary or backup. Others are counted (fleet_ignored_scenes).
+  bool fleetTakes(const std::string& robot);
+  // Whether this node publishes `robot`'s ROS 2 maps: without a fleet always, in one when it is
+  // the primary.
+  bool fleetPublishesRos2(const std::string& robot);
+  // Writes a native map on the writer of this node's role for its robot (the only writer without
+  // a fleet); true when written or when the robot is no longer this node's (nothing to write).
+  bool writeNativeMap(msg::KeyedCostMap_& map);
+  // Recomputes the alive set from fleet_peers_ and applies the changes (unregistering instances
+  // on the writer that lost a robot). Takes fleet_mutex_.
+  void updateFleetMembers(const char* why);
+  void fleetCounters(StatusSnapshot& s) const;
+  // Asserts the member writer's liveliness four times a lease until stop().
+  void fleetLoop();
+  // Whether liveliness losses are held back now because this process stood still (fleet_mutex_
+  // held): see fleet_hold_until_.
+  bool fleetStoodStill(SteadyClock::time_point now);
+
   // --- status (component_status.cpp) ----------------------------------------------------------
 
   void requestStatus();
@@ -236,6 +280,7 @@ struct Component::Impl {
   WriterListener map_writer_listener_;
   WriterListener status_writer_listener_;
   std::vector<std::unique_ptr<SceneListener<msg::Scene_>>> ros2_listeners_;
+  FleetListener fleet_listener_{*this};
 
   PublisherPtr publisher_;
   SubscriberPtr subscriber_;
@@ -245,6 +290,29 @@ struct Component::Impl {
   WriterPtr costmap_writer_;
   WriterPtr status_writer_;
   ReaderPtr scene_reader_;
+  // Fleet (only with config_.fleet): the member topic, writer and reader, and the backup-strength
+  // native map writer (costmap_writer_ is then the primary-strength one).
+  TopicPtr fleet_topic_;
+  WriterPtr fleet_writer_;
+  ReaderPtr fleet_reader_;
+  WriterPtr backup_costmap_writer_;
+  dds::InstanceHandle_t fleet_own_handle_;  // fleet_writer_'s (set before its reader exists)
+  struct FleetPeer {
+    std::string name;   // from its sample ("" until one arrived, or of another fleet)
+    bool alive = true;  // its liveliness
+  };
+  mutable std::mutex fleet_mutex_;  // guards fleet_view_, fleet_peers_ and the map writes' routing
+  std::unique_ptr<FleetView> fleet_view_;
+  std::map<std::array<std::uint8_t, 16>, FleetPeer> fleet_peers_;  // by writer GUID
+  // The member writer's last assertion (fleetLoop) and, after this process stood still (SIGSTOP,
+  // a stalled machine) for longer than half a lease, until when liveliness losses are held back:
+  // the members' leases ran out on this side's clock while it stood still, not theirs.
+  SteadyClock::time_point fleet_last_tick_{};
+  SteadyClock::time_point fleet_hold_until_{};
+  bool fleet_held_ = false;  // a loss was held back: recompute when the hold ends
+  std::atomic<std::uint64_t> fleet_reassignments_{0};
+  std::atomic<std::uint64_t> fleet_membership_changes_{0};
+  std::atomic<std::uint64_t> fleet_ignored_{0};
   std::vector<std::unique_ptr<Ros2Robot>> ros2_;
   std::unique_ptr<Ros2Inputs> ros2_inputs_;  // null when no namespace assembles its scenes
   std::unordered_map<std::string, Ros2Robot*> ros2_by_id_;
@@ -252,6 +320,7 @@ struct Component::Impl {
   LatestQueue<Job> queue_{static_cast<std::size_t>(config_.max_robots)};
   std::vector<std::thread> workers_;
   std::thread status_thread_;
+  std::thread fleet_thread_;  // fleetLoop(), with a fleet only
   std::once_flag stopped_;
 
   std::mutex status_mutex_;

@@ -153,6 +153,12 @@ void Component::Impl::publishStatus() {
   m.heading_from_memory(s.heading_from_memory);
   m.heading_from_group(s.heading_from_group);
   m.heading_facing_robot(s.heading_facing_robot);
+  m.fleet_members(s.fleet_members);
+  m.fleet_primary_robots(s.fleet_primary_robots);
+  m.fleet_backup_robots(s.fleet_backup_robots);
+  m.fleet_reassignments(s.fleet_reassignments);
+  m.fleet_membership_changes(s.fleet_membership_changes);
+  m.fleet_ignored_scenes(s.fleet_ignored_scenes);
   status_writer_->write(&m);
 }
 
@@ -202,6 +208,7 @@ StatusSnapshot Component::Impl::snapshot() const {
   const WireTotals wire = sumWire(scene_wire_);
   s.undecodable = wire.undecodable;
   s.representation_mismatch = wire.representation_mismatch;
+  fleetCounters(s);
   if (config_.silent_writer_s > 0) {
     const auto limit = silentWriterLimit(config_.silent_writer_s);
     const auto now = SteadyClock::now();

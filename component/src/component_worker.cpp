@@ -13,12 +13,13 @@ using detail::microsecondsSince;
 template <typename SceneMsg>
 void Component::Impl::onScene(const SceneMsg& sample, const std::string& ns) {
   const auto received = SteadyClock::now();
-  ++received_;
   // On rt/<ns>/scene the namespace names the robot: robot_id is ignored. An empty one is what a
   // ROS 2 writer sends; another robot's id there is likely a misconfiguration, said once per
   // namespace (the scene is still answered as the namespace's robot).
   const std::string robot_id = sample.robot_id().to_string();
   const std::string robot = ns.empty() ? robot_id : ns;
+  if (!robot.empty() && !fleetTakes(robot)) return;  // another node's robot (docs/fleet.md)
+  ++received_;
   if (!ns.empty() && !robot_id.empty() && robot_id != ns) {
     if (auto it = ros2_by_id_.find(ns);
         it != ros2_by_id_.end() && !it->second->robot_id_mismatch_logged.exchange(true)) {
@@ -216,9 +217,10 @@ void Component::Impl::process(Job& job, MapF& acceptability, MapF& cost, msg::Ke
   const char* refused = nullptr;  // the first writer that refused the map
   if (costmap_writer_ && in.robot_id.size() <= kMaxRobotIdLength) {
     fillCostMap(in, cost, model, meta, config_.robot_frame, keyed);
-    if (!costmap_writer_->write(&keyed)) refused = "native costmap";
+    if (!writeNativeMap(keyed)) refused = "native costmap";
   }
-  if (auto it = ros2_by_id_.find(in.robot_id); it != ros2_by_id_.end()) {
+  if (auto it = ros2_by_id_.find(in.robot_id);
+      it != ros2_by_id_.end() && fleetPublishesRos2(in.robot_id)) {
     Ros2Robot& r = *it->second;
     if (r.grid_writer) {
       fillOccupancyGrid(cost, in.stamp, config_.robot_frame, grid);

@@ -189,7 +189,8 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
                    "native_input",    "ros2_namespaces",
                    "topics",          "qos",
                    "outputs",         "limits",
-                   "ros2_inputs"},
+                   "ros2_inputs",     "fleet",
+                   "fleet_lease_s"},
             where, "");
   // Relative paths in the file are relative to the file's folder.
   const auto base = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
@@ -222,9 +223,14 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
   read(root, "robot_frame", c.robot_frame, where, "");
   read(root, "native_input", c.native_input, where, "");
   read(root, "ros2_namespaces", c.ros2_namespaces, where, "");
+  read(root, "fleet", c.fleet, where, "");
+  read(root, "fleet_lease_s", c.fleet_lease_s, where, "");
   if (const auto t = root["topics"]) {
-    checkKeys(t, {"scene", "costmap", "status", "ros2_scene", "ros2_costmap", "ros2_costmap_raw"},
-              where, "topics.");
+    checkKeys(
+        t,
+        {"scene", "costmap", "status", "ros2_scene", "ros2_costmap", "ros2_costmap_raw", "fleet"},
+        where, "topics.");
+    read(t, "fleet", c.topics.fleet, where, "topics.");
     read(t, "scene", c.topics.scene, where, "topics.");
     read(t, "costmap", c.topics.costmap, where, "topics.");
     read(t, "status", c.topics.status, where, "topics.");
@@ -283,6 +289,40 @@ void loadYamlConfig(const std::filesystem::path& file, NodeConfig& config) {
   }
 }
 
+namespace {
+
+bool validFleetName(const std::string& name) {
+  if (name.empty() || name.size() > 63) return false;
+  return std::all_of(name.begin(), name.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '_' || ch == '.' || ch == '-';
+  });
+}
+
+void validateFleet(const ComponentConfig& c, const std::string& where) {
+  check::that(std::isfinite(c.fleet_lease_s) && c.fleet_lease_s >= 0.05 && c.fleet_lease_s <= 60,
+              where, "fleet_lease_s", c.fleet_lease_s, "must be in [0.05, 60]");
+  if (c.fleet.empty()) return;
+  if (!validFleetName(c.fleet)) {
+    fail(where, "fleet = '" + c.fleet + "' must be 1..63 characters of [A-Za-z0-9_.-]");
+  }
+  if (c.node_name.size() > 31) {
+    fail(where, "node_name = '" + c.node_name + "' must be at most 31 characters in a fleet (" +
+                    "the key of sngnn2d/fleet)");
+  }
+  if (c.ownership_strength != -1) {
+    fail(where, "ownership_strength = " + std::to_string(c.ownership_strength) +
+                    " cannot be set with fleet = '" + c.fleet +
+                    "': the fleet gives the map writers their strengths (docs/fleet.md)");
+  }
+  if (!c.outputs.native_costmap) {
+    fail(where, "fleet = '" + c.fleet +
+                    "' needs outputs.native_costmap = true (the fleet's "
+                    "failover is the native map writers' exclusive ownership)");
+  }
+}
+
+}  // namespace
+
 void validate(const ComponentConfig& c) {
   const std::string where = "validate";
   if (c.node_name.empty()) fail(where, "node_name is empty");
@@ -301,13 +341,15 @@ void validate(const ComponentConfig& c) {
   check::that(std::isfinite(c.silent_writer_s) && c.silent_writer_s >= 0, where, "silent_writer_s",
               c.silent_writer_s, "must be finite and >= 0 (0 disables the check)");
   if (c.robot_frame.empty()) fail(where, "robot_frame is empty");
+  validateFleet(c, where);
   const std::pair<const char*, const std::string*> topics[] = {
       {"topics.scene", &c.topics.scene},
       {"topics.costmap", &c.topics.costmap},
       {"topics.status", &c.topics.status},
       {"topics.ros2_scene", &c.topics.ros2_scene},
       {"topics.ros2_costmap", &c.topics.ros2_costmap},
-      {"topics.ros2_costmap_raw", &c.topics.ros2_costmap_raw}};
+      {"topics.ros2_costmap_raw", &c.topics.ros2_costmap_raw},
+      {"topics.fleet", &c.topics.fleet}};
   for (const auto& [field, value] : topics) {
     if (!validTopicName(*value)) {
       fail(where,

@@ -7,7 +7,10 @@
 // Exit codes (sngnn2d/base/exit_codes.hpp): 0 clean stop (SIGINT, SIGTERM, --duration), 2 bad
 // arguments or configuration (QoS file or profile included), 3 model not loadable, 4 runtime or
 // DDS failure.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
 #include <ctime>
 #include <iostream>
@@ -89,6 +92,17 @@ int main(int argc, char** argv) {
   auto* o_strength =
       app.add_option("--ownership-strength", ownership_strength,
                      "Strength of the map writer under exclusive ownership (docs/robustness.md)");
+  std::string fleet, node_name;
+  double fleet_lease_s = 0.5;
+  auto* o_fleet =
+      app.add_option("--fleet", fleet,
+                     "Share the robots with the other nodes of fleet NAME on the domain "
+                     "(docs/fleet.md)");
+  auto* o_fleet_lease =
+      app.add_option("--fleet-lease", fleet_lease_s, "Fleet liveliness lease [s] (default 0.5)");
+  auto* o_node_name = app.add_option("--node-name", node_name,
+                                     "Node name (Status, fleet membership; unique in a fleet; "
+                                     "default sngnn2d, in a fleet <host>-<pid>)");
   auto* o_expiry =
       app.add_option("--expiry", expiry_s, "Drop scenes older than this [s] (0: never)");
   auto* o_log = app.add_option("--log-level", log_level, "debug, info, warning or error");
@@ -139,6 +153,18 @@ int main(int argc, char** argv) {
     if (o_max_robot_ids->count()) config.component.max_robot_ids = max_robot_ids;
     if (o_strength->count()) config.component.ownership_strength = ownership_strength;
     if (o_expiry->count()) config.component.scene_expiry_s = expiry_s;
+    if (o_fleet->count()) config.component.fleet = fleet;
+    if (o_fleet_lease->count()) config.component.fleet_lease_s = fleet_lease_s;
+    if (o_node_name->count()) config.component.node_name = node_name;
+    // In a fleet every node needs a name of its own: the default one becomes <host>-<pid>.
+    if (!config.component.fleet.empty() &&
+        config.component.node_name == ComponentConfig{}.node_name) {
+      char host[64] = {};
+      ::gethostname(host, sizeof host - 1);
+      std::string h(host);
+      h = h.substr(0, std::min<std::size_t>(h.find('.'), 20));
+      config.component.node_name = (h.empty() ? "sngnn2d" : h) + "-" + std::to_string(::getpid());
+    }
     if (o_log->count()) config.log_level = log_level;
     // Flags override the YAML's ros2_inputs block and every per-namespace override of it.
     auto applyInputFlags = [&](Ros2InputConfig& r) {

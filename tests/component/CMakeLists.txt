@@ -5,7 +5,7 @@ if(NOT SNGNN2D_BUILD_COMPONENT OR NOT TARGET sngnn2d_component)
 endif()
 
 sngnn2d_add_test(test_component_units
-  SOURCES test_latest_queue.cpp test_config.cpp test_messages.cpp
+  SOURCES test_latest_queue.cpp test_config.cpp test_messages.cpp test_fleet_units.cpp
   LIBS sngnn2d::component)
 # Shared-memory segments left by a crashed run are cleaned by Fast DDS's own tool (it removes only
 # segments whose owner is gone), before any test with participants runs.
@@ -88,6 +88,25 @@ if(TARGET scene_player)
     SNGNN2D_SCENE_PLAYER_EXE="$<TARGET_FILE:scene_player>")
   add_dependencies(test_component_faults scene_player)
 endif()
+
+# The fleet with real processes (test_fleet.cpp, docs/fleet.md): three sngnn2d_node --fleet share
+# 30 robots, one is killed (about 15 s, default suite); the long cases (a fourth node joins,
+# SIGSTOP / SIGCONT) are a second executable with label `long`, which scripts/test.sh and
+# scripts/sanitize.sh leave out unless SNGNN2D_TEST_LONG=1.
+sngnn2d_component_dds_test(test_component_fleet
+  SOURCES test_fleet.cpp
+  LIBS sngnn2d::component)
+add_dependencies(test_component_fleet sngnn2d_node)
+sngnn2d_add_test(test_component_fleet_long FASTDDS TIMEOUT 180
+  SOURCES test_fleet.cpp
+  LIBS sngnn2d::component
+  PROPERTIES FIXTURES_REQUIRED sngnn2d_dds LABELS long
+  # Both cases use domain 231: with sngnn2d_participant_localhost (participant ids up to 63)
+  # domain 232's ports pass 65535, so the fleet tests have 230 and 231 only.
+  RESOURCE_LOCK sngnn2d_fleet_domain_231)
+target_compile_definitions(test_component_fleet_long PRIVATE SNGNN2D_FLEET_LONG=1
+  SNGNN2D_NODE_EXE="$<TARGET_FILE:sngnn2d_node>")
+add_dependencies(test_component_fleet_long sngnn2d_node)
 
 # Every example prints --help and refuses bad arguments with a non-zero code.
 if(TARGET scene_player)

@@ -3,6 +3,7 @@ cmake_minimum_required(VERSION 3.8)
 project(sngnn2d_msgs)
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
+find_package(builtin_interfaces REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
@@ -15,6 +16,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/MapTiming.msg"
   "msg/CostMap.msg"
   "msg/Status.msg"
-  DEPENDENCIES std_msgs geometry_msgs)
+  "msg/FleetMember.msg"
+  DEPENDENCIES builtin_interfaces std_msgs geometry_msgs)
 ament_export_dependencies(rosidl_default_runtime)
 ament_package()

@@ -28,6 +28,7 @@ struct TopicNames {
   std::string ros2_scene = "scene";              ///< rt/<ns>/scene, Scene_ in
   std::string ros2_costmap = "costmap";          ///< rt/<ns>/costmap, nav_msgs OccupancyGrid_ out
   std::string ros2_costmap_raw = "costmap_raw";  ///< rt/<ns>/costmap_raw, CostMap_ out
+  std::string fleet = "sngnn2d/fleet";           ///< FleetMember_ in and out (with a fleet only)
 };
 
 /// Fast DDS XML profile names (qos/sngnn2d_qos.xml). Empty: Fast DDS's default QoS. The defaults
@@ -111,6 +112,16 @@ struct ComponentConfig {
   /// "sngnn2d_realtime_exclusive"): readers with an exclusive profile take each robot's maps from
   /// the strongest alive writer only. -1 keeps the profile's value; otherwise 0..2^31-1.
   std::int64_t ownership_strength = -1;
+  /// Fleet name (docs/fleet.md): the nodes of one fleet on a domain share the robots of the
+  /// native topics, each robot served by a primary and a backup node chosen by rendezvous hashing
+  /// over the members alive. Empty (the default): no fleet, this node serves every robot. 1..63
+  /// characters of [A-Za-z0-9_.-]; with a fleet, node_name must be unique in it (1..31 characters)
+  /// and ownership_strength stays -1 (the fleet sets the map writers' strengths).
+  std::string fleet;
+  /// Liveliness lease of the fleet member writer and, in a fleet, of the native map writers [s],
+  /// 0.05..60: a node that stops asserting (killed, stopped, cut off) leaves the fleet and loses
+  /// its maps' ownership this long after its last assertion.
+  double fleet_lease_s = 0.5;
   /// Name of the robot frame written in the maps' header.frame_id.
   std::string robot_frame = "base_link";
   /// Limits applied to every scene (the engine's defaults).

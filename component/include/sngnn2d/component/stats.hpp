@@ -72,6 +72,13 @@ struct StatusSnapshot {
   std::uint64_t heading_from_memory = 0;    ///< the last moving heading of the same name
   std::uint64_t heading_from_group = 0;     ///< facing the centre of the person's group
   std::uint64_t heading_facing_robot = 0;   ///< facing the robot
+  // Fleet (ComponentConfig::fleet, docs/fleet.md); all 0 without a fleet.
+  std::uint32_t fleet_members = 0;             ///< alive members, this node included
+  std::uint32_t fleet_primary_robots = 0;      ///< robots seen whose primary this node is
+  std::uint32_t fleet_backup_robots = 0;       ///< robots seen whose backup this node is
+  std::uint64_t fleet_reassignments = 0;       ///< robots whose primary changed, over all changes
+  std::uint64_t fleet_membership_changes = 0;  ///< changes of the alive set
+  std::uint64_t fleet_ignored_scenes = 0;      ///< scenes of robots neither served nor backed up
 };
 
 }  // namespace sngnn2d::component

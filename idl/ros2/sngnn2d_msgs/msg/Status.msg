@@ -37,3 +37,10 @@ uint64 heading_from_velocity     # people headed along their velocity (above 0.1
 uint64 heading_from_memory       # ... along the last moving heading of the same name
 uint64 heading_from_group        # ... facing the centre of their group
 uint64 heading_facing_robot      # ... facing the robot (no other clue)
+# Fleet membership and assignment (fleet, docs/fleet.md); all 0 without a fleet:
+uint32 fleet_members             # alive members of the node's fleet, itself included
+uint32 fleet_primary_robots      # robots seen whose primary this node is now
+uint32 fleet_backup_robots       # robots seen whose backup this node is now
+uint64 fleet_reassignments       # robots whose primary changed, summed over membership changes
+uint64 fleet_membership_changes  # changes of the alive set
+uint64 fleet_ignored_scenes      # scenes of robots this node neither serves nor backs up

@@ -1,0 +1,428 @@
+// The fleet (docs/fleet.md) with real processes: K = 3 sngnn2d_node processes with --fleet share
+// N = 30 robots at 10 Hz on the native topics. The test publishes the scenes and reads the maps
+// with an exclusive-ownership reader, as a planner would: per robot it records which writer
+// delivered each map and when.
+//
+// Two executables from this file: test_component_fleet (the default suite: steady state and a
+// SIGKILL, about 15 s) and test_component_fleet_long (SNGNN2D_FLEET_LONG, label `long`: a fourth
+// node joining, SIGSTOP / SIGCONT). Domain ids 230 and 231: with sngnn2d_participant_localhost
+// (initial peers up to participant id 63) the ports of domain 232 pass 65535.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <atomic>
+#include <fstream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "dds_test_util.hpp"
+#include "process_util.hpp"
+#include "sngnn2d/component/fleet.hpp"
+#include "sngnn2d/component/keyed_types.hpp"
+#include "temp_dir.hpp"
+
+namespace sngnn2d::test {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using SceneWriter = TestWriter<comp::KeyedScenePubSubType>;
+using StatusReader = TestReader<comp::msg::Status_PubSubType>;
+
+constexpr const char* kLocal = "sngnn2d_participant_localhost";
+constexpr const char* kFleet = "testfleet";
+constexpr int kRobots = 30;
+constexpr auto kPeriod = 100ms;  // 10 Hz
+
+std::string robotId(int i) {
+  return "robot" + std::to_string(i);
+}
+
+std::vector<std::string> robotIds() {
+  std::vector<std::string> r;
+  for (int i = 0; i < kRobots; ++i) r.push_back(robotId(i));
+  return r;
+}
+
+double seconds(Clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
+
+// A small random model: the fleet is under test, not the network; 2 x 30 maps per 100 ms must
+// fit two shared cores, also under AddressSanitizer.
+const fs::path& smallModel() {
+  static const TemporaryFile file{fs::temp_directory_path() /
+                                  ("sngnn2d_fleet_test_" + std::to_string(::getpid()) + ".model")};
+  static const bool saved = [] {
+    ArchitectureOptions arch;
+    arch.hidden_widths = {8, 8};
+    arch.gnn_out_channels = 4;
+    arch.num_bases = 2;
+    arch.deconv1_channels = 4;
+    saveModel(initRandomModel(arch, 77), file.path);
+    return true;
+  }();
+  (void)saved;
+  return file.path;
+}
+
+// Every map the test's exclusive reader takes: per robot, arrival time and writer.
+class MapLog {
+ public:
+  struct Entry {
+    Clock::time_point t;
+    std::string writer;
+  };
+  void add(const comp::CostMapReply& r) {
+    std::lock_guard lock(mutex_);
+    maps_[r.robot_id].push_back({Clock::now(), r.writer});
+  }
+  // Per robot, the writers of the maps that arrived in [from, to).
+  std::map<std::string, std::set<std::string>> writers(Clock::time_point from,
+                                                       Clock::time_point to) const {
+    std::lock_guard lock(mutex_);
+    std::map<std::string, std::set<std::string>> w;
+    for (const auto& [robot, entries] : maps_) {
+      for (const auto& e : entries) {
+        if (e.t >= from && e.t < to) w[robot].insert(e.writer);
+      }
+    }
+    return w;
+  }
+  // The longest time without a map of `robot` in [from, to] (the ends count as maps).
+  double longestGap(const std::string& robot, Clock::time_point from, Clock::time_point to) const {
+    std::lock_guard lock(mutex_);
+    Clock::time_point last = from;
+    double gap = 0;
+    auto it = maps_.find(robot);
+    if (it != maps_.end()) {
+      for (const auto& e : it->second) {
+        if (e.t < from || e.t > to) continue;
+        gap = std::max(gap, seconds(e.t - last));
+        last = e.t;
+      }
+    }
+    return std::max(gap, seconds(to - last));
+  }
+  // Changes of writer between consecutive maps of `robot` in [from, to).
+  int ownerChanges(const std::string& robot, Clock::time_point from, Clock::time_point to) const {
+    std::lock_guard lock(mutex_);
+    int changes = 0;
+    std::string last;
+    auto it = maps_.find(robot);
+    if (it == maps_.end()) return 0;
+    for (const auto& e : it->second) {
+      if (e.t < from || e.t >= to) continue;
+      if (!last.empty() && e.writer != last) ++changes;
+      last = e.writer;
+    }
+    return changes;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, std::vector<Entry>> maps_;
+};
+
+// The fleet, the scene publisher and the map listener of one test.
+class FleetRig {
+ public:
+  explicit FleetRig(int domain)
+      : domain_(domain),
+        dir_("fleet"),
+        app_(testParticipant(domain)),
+        scenes_(*app_, "sngnn2d/scene", "sngnn2d_realtime"),
+        status_(*app_, "sngnn2d/status", "sngnn2d_reliable") {
+    std::ofstream(dir_.path() / "node.yaml")
+        << "qos: {participant: " << kLocal << "}\n"
+        << "scene_expiry_s: 30\nstatus_period_s: 0.2\nlog_level: info\nfleet: " << kFleet << "\n";
+    comp::CostMapClientOptions o = clientOptions("any", "sngnn2d_realtime_fleet", true);
+    o.scene_topic.clear();
+    maps_ = std::make_unique<comp::CostMapClient>(
+        *app_, o, [this](const comp::CostMapReply& r) { log_.add(r); });
+  }
+  ~FleetRig() {
+    stopPublishing();
+    maps_.reset();
+  }
+
+  void startNode(const std::string& name) {
+    nodes_[name] = std::make_unique<Process>(std::vector<std::string>{
+        "--model", smallModel().string(), "--config", (dir_.path() / "node.yaml").string(),
+        "--domain", std::to_string(domain_), "--node-name", name});
+  }
+  Process& node(const std::string& name) { return *nodes_.at(name); }
+  std::string logs() const {
+    std::string s;
+    for (const auto& [name, p] : nodes_) s += "--- " + name + "\n" + p->output();
+    return s;
+  }
+
+  // Scenes of every robot every 100 ms, from a thread of the test.
+  void startPublishing() {
+    publishing_ = true;
+    publisher_ = std::thread([this] {
+      std::uint32_t seq = 0;
+      auto next = Clock::now();
+      while (publishing_) {
+        ++seq;
+        for (int i = 0; i < kRobots; ++i) {
+          auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(i % 3), robotId(i), seq);
+          scenes_.write(m);
+        }
+        next += kPeriod;
+        std::this_thread::sleep_until(next);
+      }
+    });
+  }
+  void stopPublishing() {
+    publishing_ = false;
+    if (publisher_.joinable()) publisher_.join();
+  }
+
+  // The newest Status of each node (by node_name) among the samples since `since` samples.
+  std::map<std::string, comp::msg::Status_> latestStatus() const {
+    std::map<std::string, comp::msg::Status_> s;
+    for (const auto& m : status_.samples()) s[m.node_name()] = m;
+    return s;
+  }
+  // Waits until every node named has a Status saying `members` fleet members.
+  bool waitForMembers(const std::vector<std::string>& names, std::uint32_t members,
+                      std::chrono::milliseconds timeout = 20s) {
+    return waitUntil(
+        [&] {
+          const auto s = latestStatus();
+          return std::all_of(names.begin(), names.end(), [&](const std::string& n) {
+            auto it = s.find(n);
+            return it != s.end() && it->second.fleet_members() == members;
+          });
+        },
+        timeout);
+  }
+
+  MapLog& log() { return log_; }
+  comp::CostMapClient& maps() { return *maps_; }
+  SceneWriter& scenes() { return scenes_; }
+  StatusReader& status() { return status_; }
+
+ private:
+  int domain_;
+  TempDir dir_;
+  comp::ParticipantPtr app_;
+  SceneWriter scenes_;
+  StatusReader status_;
+  MapLog log_;
+  std::unique_ptr<comp::CostMapClient> maps_;
+  std::map<std::string, std::unique_ptr<Process>> nodes_;
+  std::atomic<bool> publishing_{false};
+  std::thread publisher_;
+};
+
+// The writer of each node's primary maps, from the robots the rendezvous hash gives it: every
+// robot of one node must come from one writer, and different nodes from different writers.
+void expectOnePrimaryWriterPerRobot(const MapLog& log, Clock::time_point from, Clock::time_point to,
+                                    const std::vector<std::string>& nodes) {
+  const auto writers = log.writers(from, to);
+  std::map<std::string, std::set<std::string>> writers_of_node;
+  for (const auto& robot : robotIds()) {
+    auto it = writers.find(robot);
+    ASSERT_NE(it, writers.end()) << robot << " got no map in " << seconds(to - from) << " s";
+    EXPECT_EQ(it->second.size(), 1u)
+        << robot << " got maps from " << it->second.size() << " writers in steady state";
+    const std::string primary = comp::assignRobot(robot, nodes).primary;
+    writers_of_node[primary].insert(it->second.begin(), it->second.end());
+  }
+  std::set<std::string> all;
+  for (const auto& [node, w] : writers_of_node) {
+    EXPECT_EQ(w.size(), 1u) << "the robots of " << node << " came from " << w.size() << " writers";
+    all.insert(w.begin(), w.end());
+  }
+  EXPECT_EQ(all.size(), writers_of_node.size()) << "two nodes' robots share a writer";
+}
+
+#ifndef SNGNN2D_FLEET_LONG
+
+// Steady state: each robot from exactly one primary writer, primaries per node N/K within 30 %.
+// Then SIGKILL of one node: its robots' longest gap at most 1.5 s, the others undisturbed, and
+// the survivors count the reassignments.
+TEST(Fleet, ThreeNodesShareThirtyRobotsAndSurviveASigkill) {
+  FleetRig rig(230);
+  const std::vector<std::string> nodes = {"sngnn2d-a", "sngnn2d-b", "sngnn2d-c"};
+  for (const auto& n : nodes) rig.startNode(n);
+  for (const auto& n : nodes)
+    ASSERT_TRUE(rig.node(n).waitForOutput("ready on domain")) << rig.logs();
+  ASSERT_TRUE(rig.scenes().waitForMatch() && rig.status().waitForMatch()) << rig.logs();
+  ASSERT_TRUE(rig.waitForMembers(nodes, 3)) << rig.logs();
+  rig.startPublishing();
+
+  // Steady state: 1.5 s after every robot has a map.
+  ASSERT_TRUE(waitUntil(
+      [&] {
+        return rig.log().writers(Clock::now() - 1h, Clock::now()).size() ==
+               static_cast<std::size_t>(kRobots);
+      },
+      20s))
+      << rig.logs();
+  std::this_thread::sleep_for(1s);  // measuring time: ownership settles after the first maps
+  const auto steady_from = Clock::now();
+  std::this_thread::sleep_for(1500ms);
+  const auto steady_to = Clock::now();
+  expectOnePrimaryWriterPerRobot(rig.log(), steady_from, steady_to, nodes);
+  const auto status = rig.latestStatus();
+  for (const auto& n : nodes) {
+    const auto& s = status.at(n);
+    std::printf("%s: %u primaries, %u backups, %llu scenes ignored\n", n.c_str(),
+                s.fleet_primary_robots(), s.fleet_backup_robots(),
+                static_cast<unsigned long long>(s.fleet_ignored_scenes()));
+    EXPECT_GE(s.fleet_primary_robots(), 7u) << n;  // N/K = 10, within 30 %
+    EXPECT_LE(s.fleet_primary_robots(), 13u) << n;
+    EXPECT_EQ(s.fleet_members(), 3u) << n;
+  }
+
+  // SIGKILL sngnn2d-b.
+  const std::string victim = "sngnn2d-b";
+  std::set<std::string> victims;
+  for (const auto& r : robotIds()) {
+    if (comp::assignRobot(r, nodes).primary == victim) victims.insert(r);
+  }
+  const auto killed = Clock::now();
+  rig.node(victim).signal(SIGKILL);
+  EXPECT_EQ(rig.node(victim).wait(), -2);
+  const std::vector<std::string> survivors = {"sngnn2d-a", "sngnn2d-c"};
+  const bool left = rig.waitForMembers(survivors, 2, 10s);
+  const auto left_at = Clock::now();
+  std::this_thread::sleep_until(std::max(left_at, killed + 3s) + 1s);
+  const auto end = Clock::now();
+  EXPECT_TRUE(left) << "the survivors never saw sngnn2d-b leave\n" << rig.logs();
+  std::printf("sngnn2d-b left the survivors' view %.3f s after SIGKILL\n",
+              seconds(left_at - killed));
+
+  double worst_victim = 0, worst_other = 0;
+  for (const auto& r : robotIds()) {
+    const double gap = rig.log().longestGap(r, killed - 1s, end);
+    if (victims.count(r)) {
+      worst_victim = std::max(worst_victim, gap);
+      EXPECT_LE(gap, 1.5) << r << " (sngnn2d-b's) had no map for " << gap << " s";
+    } else {
+      worst_other = std::max(worst_other, gap);
+      EXPECT_LE(gap, 0.6) << r << " (not sngnn2d-b's) had no map for " << gap << " s";
+    }
+  }
+  std::printf("SIGKILL: longest gap %.3f s for sngnn2d-b's %zu robots, %.3f s for the others\n",
+              worst_victim, victims.size(), worst_other);
+  // After the takeover each robot is again served by one writer: the new primary's.
+  expectOnePrimaryWriterPerRobot(rig.log(), end - 1s, end, survivors);
+  const auto after = rig.latestStatus();
+  for (const auto& n : survivors) {
+    EXPECT_EQ(after.at(n).fleet_reassignments(), victims.size()) << n;
+    EXPECT_EQ(after.at(n).fleet_primary_robots() + after.at(n).fleet_backup_robots(),
+              static_cast<std::uint32_t>(kRobots))
+        << n << ": with two members each is primary or backup of every robot";
+  }
+  rig.stopPublishing();
+}
+
+#else  // SNGNN2D_FLEET_LONG
+
+// A fourth node joins: about N/4 robots move to it, each counted once by every node, and the
+// robots that move switch writer with a gap no longer than a lease.
+TEST(FleetLong, AFourthNodeTakesAboutAQuarterOfTheRobots) {
+  FleetRig rig(231);
+  const std::vector<std::string> three = {"sngnn2d-a", "sngnn2d-b", "sngnn2d-c"};
+  for (const auto& n : three) rig.startNode(n);
+  for (const auto& n : three) ASSERT_TRUE(rig.node(n).waitForOutput("ready on domain"));
+  ASSERT_TRUE(rig.scenes().waitForMatch() && rig.status().waitForMatch()) << rig.logs();
+  ASSERT_TRUE(rig.waitForMembers(three, 3)) << rig.logs();
+  rig.startPublishing();
+  ASSERT_TRUE(waitUntil(
+      [&] {
+        return rig.log().writers(Clock::now() - 1h, Clock::now()).size() ==
+               static_cast<std::size_t>(kRobots);
+      },
+      20s));
+  std::this_thread::sleep_for(1500ms);
+  const auto before = rig.latestStatus();
+
+  std::vector<std::string> four = three;
+  four.push_back("sngnn2d-d");
+  std::size_t expected = 0;
+  for (const auto& r : robotIds()) {
+    if (comp::assignRobot(r, three).primary != comp::assignRobot(r, four).primary) ++expected;
+  }
+  const auto joined = Clock::now();
+  rig.startNode("sngnn2d-d");
+  ASSERT_TRUE(rig.waitForMembers(four, 4, 20s)) << rig.logs();
+  std::this_thread::sleep_for(2s);
+  const auto end = Clock::now();
+  const auto after = rig.latestStatus();
+  std::printf("join: %zu of %d robots move to sngnn2d-d (N/4 = %.1f)\n", expected, kRobots,
+              kRobots / 4.0);
+  EXPECT_GE(expected, 4u);
+  EXPECT_LE(expected, 12u);
+  for (const auto& n : three) {
+    EXPECT_EQ(after.at(n).fleet_reassignments() - before.at(n).fleet_reassignments(), expected)
+        << n;
+  }
+  EXPECT_EQ(after.at("sngnn2d-d").fleet_primary_robots(), expected);
+  expectOnePrimaryWriterPerRobot(rig.log(), end - 1s, end, four);
+  double worst = 0;
+  for (const auto& r : robotIds()) worst = std::max(worst, rig.log().longestGap(r, joined, end));
+  std::printf("join: longest gap of any robot %.3f s\n", worst);
+  EXPECT_LE(worst, 1.5);
+  rig.stopPublishing();
+}
+
+// SIGSTOP of a node for 3 s, then SIGCONT: its robots are taken over and handed back, at most 2
+// owner changes per robot.
+TEST(FleetLong, SigstopTakeoverAndHandBack) {
+  FleetRig rig(231);  // as the join test: ctest runs the two one after the other (RESOURCE_LOCK)
+  const std::vector<std::string> nodes = {"sngnn2d-a", "sngnn2d-b", "sngnn2d-c"};
+  for (const auto& n : nodes) rig.startNode(n);
+  for (const auto& n : nodes) ASSERT_TRUE(rig.node(n).waitForOutput("ready on domain"));
+  ASSERT_TRUE(rig.scenes().waitForMatch() && rig.status().waitForMatch()) << rig.logs();
+  ASSERT_TRUE(rig.waitForMembers(nodes, 3)) << rig.logs();
+  rig.startPublishing();
+  ASSERT_TRUE(waitUntil(
+      [&] {
+        return rig.log().writers(Clock::now() - 1h, Clock::now()).size() ==
+               static_cast<std::size_t>(kRobots);
+      },
+      20s));
+  std::this_thread::sleep_for(1500ms);
+  const auto stopped = Clock::now();
+  rig.node("sngnn2d-b").signal(SIGSTOP);
+  std::this_thread::sleep_for(3s);
+  rig.node("sngnn2d-b").signal(SIGCONT);
+  ASSERT_TRUE(rig.waitForMembers(nodes, 3, 10s)) << rig.logs();
+  std::this_thread::sleep_for(2s);
+  const auto end = Clock::now();
+  int worst = 0, fewest_of_b = 1000;
+  double worst_gap = 0;
+  for (const auto& r : robotIds()) {
+    const int changes = rig.log().ownerChanges(r, stopped, end);
+    worst = std::max(worst, changes);
+    if (comp::assignRobot(r, nodes).primary == "sngnn2d-b") {
+      fewest_of_b = std::min(fewest_of_b, changes);
+      EXPECT_GE(changes, 1) << r << " of sngnn2d-b was never taken over";
+    }
+    worst_gap = std::max(worst_gap, rig.log().longestGap(r, stopped, end));
+    EXPECT_LE(changes, 2) << r;
+  }
+  const auto status = rig.latestStatus();
+  std::printf(
+      "SIGSTOP 3 s: %d to %d owner changes per robot of sngnn2d-b, at most %d for any "
+      "robot, longest gap %.3f s; membership changes seen: a %llu, b %llu, c %llu\n",
+      fewest_of_b, worst, worst, worst_gap,
+      static_cast<unsigned long long>(status.at("sngnn2d-a").fleet_membership_changes()),
+      static_cast<unsigned long long>(status.at("sngnn2d-b").fleet_membership_changes()),
+      static_cast<unsigned long long>(status.at("sngnn2d-c").fleet_membership_changes()));
+  expectOnePrimaryWriterPerRobot(rig.log(), end - 1s, end, nodes);
+  rig.stopPublishing();
+}
+
+#endif
+
+}  // namespace
+}  // namespace sngnn2d::test
