@@ -152,7 +152,7 @@ train_once "$work/2d" "$tool" train-2d --train "$work/bootstrap/train" \
   "${b2[@]}" "${w2[@]}" || exit 1
 
 echo "== 5. metrics"
-m1=$(evaluate "$work/1d/best.model" "$data/dev.jsonl") || exit 1
+m1=$(evaluate "$model1d" "$data/dev.jsonl") || exit 1
 m2_train=$(evaluate "$work/2d/best.model" "$work/bootstrap/train") || exit 1
 m2_dev=$(evaluate "$work/2d/best.model" "$work/bootstrap/dev") || exit 1
 m2_test=$(evaluate "$work/2d/best.model" "$work/bootstrap/test") || exit 1
