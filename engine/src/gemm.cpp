@@ -34,8 +34,10 @@ void gemmGeneric(int m, int n, int k, const float* a, int lda, const float* b, i
 
 #ifdef SNGNN2D_HAVE_AVX2_KERNEL
 // Register-blocked kernel: 4 rows of C by NV x 8 columns live in registers while k runs; the last
-// vector of a column block is masked so any n works. B's column block (k x 24 floats) stays in L1.
-template <int NV>
+// vector of a column block is masked so any n works (Masked false: n is a multiple of 8 and plain
+// loads and stores are used, which are cheaper than masked ones). B's column block (k x 24 floats)
+// stays in L1.
+template <int NV, bool Masked>
 __attribute__((target("avx2,fma"))) void blockAvx2(int m, int k, const float* a, int lda,
                                                    const float* b, int ldb, float* c, int ldc,
                                                    bool accumulate, __m256i last_mask) {
@@ -45,9 +47,9 @@ __attribute__((target("avx2,fma"))) void blockAvx2(int m, int k, const float* a,
     for (int r = 0; r < 4; ++r) {
       for (int v = 0; v < NV; ++v) {
         const float* cp = c + static_cast<long>(i + r) * ldc + 8 * v;
-        acc[r][v] = accumulate
-                        ? (v + 1 == NV ? _mm256_maskload_ps(cp, last_mask) : _mm256_loadu_ps(cp))
-                        : _mm256_setzero_ps();
+        acc[r][v] = accumulate ? (Masked && v + 1 == NV ? _mm256_maskload_ps(cp, last_mask)
+                                                        : _mm256_loadu_ps(cp))
+                               : _mm256_setzero_ps();
       }
     }
     const float* a0 = a + static_cast<long>(i) * lda;
@@ -55,8 +57,8 @@ __attribute__((target("avx2,fma"))) void blockAvx2(int m, int k, const float* a,
       __m256 bv[NV];
       const float* bp = b + static_cast<long>(p) * ldb;
       for (int v = 0; v < NV; ++v) {
-        bv[v] =
-            v + 1 == NV ? _mm256_maskload_ps(bp + 8 * v, last_mask) : _mm256_loadu_ps(bp + 8 * v);
+        bv[v] = Masked && v + 1 == NV ? _mm256_maskload_ps(bp + 8 * v, last_mask)
+                                      : _mm256_loadu_ps(bp + 8 * v);
       }
       for (int r = 0; r < 4; ++r) {
         const __m256 av = _mm256_broadcast_ss(a0 + static_cast<long>(r) * lda + p);
@@ -66,7 +68,7 @@ __attribute__((target("avx2,fma"))) void blockAvx2(int m, int k, const float* a,
     for (int r = 0; r < 4; ++r) {
       for (int v = 0; v < NV; ++v) {
         float* cp = c + static_cast<long>(i + r) * ldc + 8 * v;
-        if (v + 1 == NV) {
+        if (Masked && v + 1 == NV) {
           _mm256_maskstore_ps(cp, last_mask, acc[r][v]);
         } else {
           _mm256_storeu_ps(cp, acc[r][v]);
@@ -78,21 +80,22 @@ __attribute__((target("avx2,fma"))) void blockAvx2(int m, int k, const float* a,
     __m256 acc[NV];
     for (int v = 0; v < NV; ++v) {
       const float* cp = c + static_cast<long>(i) * ldc + 8 * v;
-      acc[v] = accumulate ? (v + 1 == NV ? _mm256_maskload_ps(cp, last_mask) : _mm256_loadu_ps(cp))
+      acc[v] = accumulate ? (Masked && v + 1 == NV ? _mm256_maskload_ps(cp, last_mask)
+                                                   : _mm256_loadu_ps(cp))
                           : _mm256_setzero_ps();
     }
     for (int p = 0; p < k; ++p) {
       const __m256 av = _mm256_broadcast_ss(a + static_cast<long>(i) * lda + p);
       const float* bp = b + static_cast<long>(p) * ldb;
       for (int v = 0; v < NV; ++v) {
-        const __m256 bv =
-            v + 1 == NV ? _mm256_maskload_ps(bp + 8 * v, last_mask) : _mm256_loadu_ps(bp + 8 * v);
+        const __m256 bv = Masked && v + 1 == NV ? _mm256_maskload_ps(bp + 8 * v, last_mask)
+                                                : _mm256_loadu_ps(bp + 8 * v);
         acc[v] = _mm256_fmadd_ps(av, bv, acc[v]);
       }
     }
     for (int v = 0; v < NV; ++v) {
       float* cp = c + static_cast<long>(i) * ldc + 8 * v;
-      if (v + 1 == NV) {
+      if (Masked && v + 1 == NV) {
         _mm256_maskstore_ps(cp, last_mask, acc[v]);
       } else {
         _mm256_storeu_ps(cp, acc[v]);
@@ -110,15 +113,25 @@ __attribute__((target("avx2,fma"))) void gemmAvx2(int m, int n, int k, const flo
     const int lanes = nb - 8 * (nv - 1);  // 1..8 valid lanes in the last vector
     const __m256i mask =
         _mm256_cmpgt_epi32(_mm256_set1_epi32(lanes), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-    switch (nv) {
-      case 1:
-        blockAvx2<1>(m, k, a, lda, b + j0, ldb, c + j0, ldc, accumulate, mask);
-        break;
+    const bool masked = lanes != 8;
+    switch (nv * 2 + (masked ? 1 : 0)) {
       case 2:
-        blockAvx2<2>(m, k, a, lda, b + j0, ldb, c + j0, ldc, accumulate, mask);
+        blockAvx2<1, false>(m, k, a, lda, b + j0, ldb, c + j0, ldc, accumulate, mask);
+        break;
+      case 3:
+        blockAvx2<1, true>(m, k, a, lda, b + j0, ldb, c + j0, ldc, accumulate, mask);
+        break;
+      case 4:
+        blockAvx2<2, false>(m, k, a, lda, b + j0, ldb, c + j0, ldc, accumulate, mask);
+        break;
+      case 5:
+        blockAvx2<2, true>(m, k, a, lda, b + j0, ldb, c + j0, ldc, accumulate, mask);
+        break;
+      case 6:
+        blockAvx2<3, false>(m, k, a, lda, b + j0, ldb, c + j0, ldc, accumulate, mask);
         break;
       default:
-        blockAvx2<3>(m, k, a, lda, b + j0, ldb, c + j0, ldc, accumulate, mask);
+        blockAvx2<3, true>(m, k, a, lda, b + j0, ldb, c + j0, ldc, accumulate, mask);
         break;
     }
   }

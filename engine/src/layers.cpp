@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -175,6 +176,32 @@ void applyActivation(Activation activation, float* data, std::size_t n) {
   }
 }
 
+namespace {
+
+// im2col of the grid lattice: row (i, j) of `cols` holds the node's own features and its 8
+// neighbours' (zero outside), in kLattice order. W > 0: the width `in` known at compile time.
+template <int W>
+void im2colLattice(const float* h, int n, int in, float* cols) {
+  const std::size_t width = W > 0 ? static_cast<std::size_t>(W) : static_cast<std::size_t>(in);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      float* row = cols + static_cast<std::size_t>(i * n + j) * 9 * width;
+      for (int b = 0; b < 9; ++b) {
+        const int si = i + kLattice[b].di, sj = j + kLattice[b].dj;
+        float* dst = row + b * width;
+        if (si < 0 || si >= n || sj < 0 || sj >= n) {
+          std::memset(dst, 0, width * sizeof(float));
+        } else {
+          std::memcpy(dst, h + static_cast<std::size_t>(si * n + sj) * width,
+                      width * sizeof(float));
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
 void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, RowMap out,
                  std::vector<float>& scratch) {
   const int in = layer.in, outw = layer.out;
@@ -186,20 +213,30 @@ void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, R
     const std::size_t need = static_cast<std::size_t>(grid_nodes) * 9 * in;
     if (scratch.size() < need) scratch.resize(need);
     RowMap cols(scratch.data(), grid_nodes, 9 * in);
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) {
-        float* row = scratch.data() + static_cast<std::size_t>(i * n + j) * 9 * in;
-        for (int b = 0; b < 9; ++b) {
-          const int si = i + kLattice[b].di, sj = j + kLattice[b].dj;
-          float* dst = row + b * in;
-          if (si < 0 || si >= n || sj < 0 || sj >= n) {
-            std::fill(dst, dst + in, 0.0f);
-          } else {
-            const float* src = h.data() + static_cast<std::size_t>(si * n + sj) * in;
-            std::copy(src, src + in, dst);
-          }
-        }
-      }
+    // The widths models use get a copy of known size, which the compiler inlines as a few
+    // vector moves: a library call per 24-float block was 17 % of a forward pass (issue 16).
+    switch (in) {
+      case 8:
+        im2colLattice<8>(h.data(), n, in, scratch.data());
+        break;
+      case 16:
+        im2colLattice<16>(h.data(), n, in, scratch.data());
+        break;
+      case 21:
+        im2colLattice<21>(h.data(), n, in, scratch.data());
+        break;
+      case 23:
+        im2colLattice<23>(h.data(), n, in, scratch.data());
+        break;
+      case 24:
+        im2colLattice<24>(h.data(), n, in, scratch.data());
+        break;
+      case 32:
+        im2colLattice<32>(h.data(), n, in, scratch.data());
+        break;
+      default:
+        im2colLattice<0>(h.data(), n, in, scratch.data());
+        break;
     }
     gemm(grid_nodes, outw, 9 * in, cols.data(), 9 * in, layer.grid_stack.data(), outw, out.data(),
          outw);
