@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <sstream>
 
 #include "component_impl.hpp"
 #include "keyed_qos.hpp"
@@ -72,7 +73,8 @@ void Component::Impl::createFleetEntities() {
   wq.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
   wq.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   wq.history().depth = 1;
-  // MANUAL_BY_TOPIC, asserted by fleetLoop() four times a lease (see fleetMapWriterQos).
+  // MANUAL_BY_TOPIC, asserted by fleetLoop() writing the sample again four times a lease (see
+  // fleetMapWriterQos).
   wq.liveliness().kind = dds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   wq.liveliness().lease_duration = seconds(config_.fleet_lease_s);
   wq.liveliness().announcement_period = seconds(config_.fleet_lease_s / 4);
@@ -93,12 +95,11 @@ void Component::Impl::createFleetEntities() {
   fleet_reader_ = makeReader(*subscriber_, *fleet_topic_,
                              detail::sizedForInstances(rq, kMaxFleetMembers), &fleet_listener_);
 
-  msg::FleetMember_ me;
-  me.node_name(config_.node_name);
-  me.fleet(config_.fleet);
-  me.started(stampNow());
-  me.lease_s(config_.fleet_lease_s);
-  if (!fleet_writer_->write(&me)) {
+  fleet_member_.node_name(config_.node_name);
+  fleet_member_.fleet(config_.fleet);
+  fleet_member_.started(stampNow());
+  fleet_member_.lease_s(config_.fleet_lease_s);
+  if (!fleet_writer_->write(&fleet_member_)) {
     throw DdsError("fleet: the member writer on '" + config_.topics.fleet + "' refused the sample");
   }
   fleet_thread_ = std::thread([this] { fleetLoop(); });
@@ -130,7 +131,11 @@ void Component::Impl::fleetLoop() {
   while (!stopping_) {
     lock.unlock();
     try {
-      if (fleet_writer_) fleet_writer_->assert_liveliness();
+      // The sample again rather than assert_liveliness(): measured with Fast DDS 2.9 and three
+      // busy nodes, a member's liveliness heartbeats stopped being taken as assertions and it
+      // stayed "lost" while alive; a sample (reliable DATA, keep last 1) is always one, and its
+      // arrival marks the member alive again (on_data_available).
+      if (fleet_writer_) fleet_writer_->write(&fleet_member_);
       bool recompute = false;
       {
         std::lock_guard fleet_lock(fleet_mutex_);
@@ -181,8 +186,15 @@ void Component::Impl::FleetListener::on_data_available(dds::DataReader* reader) 
 void Component::Impl::FleetListener::on_liveliness_changed(
     dds::DataReader*, const dds::LivelinessChangedStatus& status) {
   try {
-    const int change =
-        status.alive_count_change != 0 ? status.alive_count_change : -status.not_alive_count_change;
+    std::ostringstream h;
+    h << status.last_publication_handle;
+    impl_.logger_->debug("fleet: liveliness changed: alive " + std::to_string(status.alive_count) +
+                         " (" + std::to_string(status.alive_count_change) + "), not alive " +
+                         std::to_string(status.not_alive_count) + " (" +
+                         std::to_string(status.not_alive_count_change) + "), writer " + h.str());
+    // alive_count_change says whether the writer became alive (+1) or not alive (-1); a writer
+    // that goes while not alive changes not_alive_count only (and is removed by unmatching).
+    const int change = status.alive_count_change;
     if (change == 0) return;
     {
       std::lock_guard lock(impl_.fleet_mutex_);

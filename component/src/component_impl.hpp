@@ -257,7 +257,7 @@ struct Component::Impl {
   // on the writer that lost a robot). Takes fleet_mutex_.
   void updateFleetMembers(const char* why);
   void fleetCounters(StatusSnapshot& s) const;
-  // Asserts the member writer's liveliness four times a lease until stop().
+  // Writes the member sample (asserting its liveliness) four times a lease until stop().
   void fleetLoop();
   // Whether liveliness losses are held back now because this process stood still (fleet_mutex_
   // held): see fleet_hold_until_.
@@ -296,6 +296,7 @@ struct Component::Impl {
   WriterPtr fleet_writer_;
   ReaderPtr fleet_reader_;
   WriterPtr backup_costmap_writer_;
+  msg::FleetMember_ fleet_member_;          // this node's sample, written four times a lease
   dds::InstanceHandle_t fleet_own_handle_;  // fleet_writer_'s (set before its reader exists)
   struct FleetPeer {
     std::string name;   // from its sample ("" until one arrived, or of another fleet)
