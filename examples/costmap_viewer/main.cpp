@@ -4,13 +4,16 @@
 #include <atomic>
 #include <condition_variable>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <deque>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "sngnn2d/adapters/grid.hpp"
 #include "sngnn2d/adapters/image_files.hpp"
@@ -131,6 +134,85 @@ std::string safeName(std::string s) {
   return s;
 }
 
+// The participant part (the first 12 of the 16 bytes) of an instance handle as operator<< prints
+// it ("a.b.c. ... .p"): a node's map writers and its Status writer share it.
+std::string participantOf(const std::string& handle) {
+  std::size_t pos = 0;
+  for (int i = 0; i < 12 && pos != std::string::npos; ++i) pos = handle.find('.', pos + 1);
+  return pos == std::string::npos ? handle : handle.substr(0, pos);
+}
+
+// --fleet-report: which node served each robot, gaps, owner changes and duplicates (docs/fleet.md).
+class FleetReport : public fdds::DataReaderListener {
+ public:
+  void onMap(const comp::CostMapReply& r) {
+    const auto now = std::chrono::steady_clock::now();
+    std::lock_guard lock(mutex_);
+    Robot& robot = robots_[r.robot_id];
+    if (robot.maps > 0) {
+      robot.longest_gap_s =
+          std::max(robot.longest_gap_s, std::chrono::duration<double>(now - robot.last).count());
+      if (r.writer != robot.writer) ++robot.owner_changes;
+      if (r.sequence_number == robot.sequence) ++robot.duplicates;
+    }
+    ++robot.maps;
+    robot.last = now;
+    robot.writer = r.writer;
+    robot.sequence = r.sequence_number;
+    ++robot.by_writer[r.writer];
+  }
+  // Status samples name the node of their participant.
+  void on_data_available(fdds::DataReader* reader) override {
+    comp::msg::Status_ m;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::ostringstream h;
+      h << info.publication_handle;
+      std::lock_guard lock(mutex_);
+      nodes_[participantOf(h.str())] = m.node_name();
+    }
+  }
+  void print(std::ostream& out) {
+    std::lock_guard lock(mutex_);
+    std::map<std::string, int> primaries;
+    out << "robot        maps  node (maps)                    longest gap [s]  owner changes  "
+           "duplicates\n";
+    for (const auto& [id, r] : robots_) {
+      std::string served;
+      for (const auto& [writer, n] : r.by_writer) {
+        served += (served.empty() ? "" : ", ") + nodeOf(writer) + " (" + std::to_string(n) + ")";
+      }
+      ++primaries[nodeOf(r.writer)];
+      char line[256];
+      std::snprintf(line, sizeof line, "%-11s %5zu  %-30s %15.3f  %13d  %10d\n", id.c_str(), r.maps,
+                    served.c_str(), r.longest_gap_s, r.owner_changes, r.duplicates);
+      out << line;
+    }
+    out << "robots per node (last map):";
+    for (const auto& [node, n] : primaries) out << " " << node << " " << n;
+    out << "\n";
+  }
+
+ private:
+  struct Robot {
+    std::size_t maps = 0;
+    std::chrono::steady_clock::time_point last;
+    std::string writer;
+    std::uint32_t sequence = 0;
+    double longest_gap_s = 0;
+    int owner_changes = 0;
+    int duplicates = 0;
+    std::map<std::string, std::size_t> by_writer;
+  };
+  std::string nodeOf(const std::string& writer) const {
+    auto it = nodes_.find(participantOf(writer));
+    return it != nodes_.end() ? it->second : "writer " + writer;
+  }
+  std::mutex mutex_;
+  std::map<std::string, Robot> robots_;
+  std::map<std::string, std::string> nodes_;  // participant -> node name
+};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -141,7 +223,12 @@ int main(int argc, char** argv) {
   int domain = 0;
   std::size_t count = 0;
   bool npy = false, show = false;
-  app.add_option("--out", out_dir, "Folder for the images (created if needed)")->required();
+  auto* o_out = app.add_option("--out", out_dir, "Folder for the images (created if needed)");
+  double fleet_report_s = 0;
+  app.add_option("--fleet-report", fleet_report_s,
+                 "Listen this long [s] on the native topic, then print per robot which node served "
+                 "it, gaps, owner changes and duplicates (no images; docs/fleet.md)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--ros2-namespace", ns,
                  "Read nav_msgs/OccupancyGrid on rt/NS/costmap instead of the native topic");
@@ -158,7 +245,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? sngnn2d::kExitOk : sngnn2d::kExitUsage;
   }
+  if (fleet_report_s <= 0 && o_out->count() == 0) {
+    std::cerr << "costmap_viewer: --out is required (except with --fleet-report)\n";
+    return sngnn2d::kExitUsage;
+  }
   if (!ns.empty() && app.count("--reader-profile") == 0) reader_profile = "sngnn2d_ros2_default";
+  if (fleet_report_s > 0 && app.count("--reader-profile") == 0) {
+    reader_profile = "sngnn2d_realtime_fleet";
+  }
   if (show) {
 #ifdef SNGNN2D_HAVE_HIGHGUI
     if (std::getenv("DISPLAY") == nullptr && std::getenv("WAYLAND_DISPLAY") == nullptr) {
@@ -172,6 +266,43 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
+
+  if (fleet_report_s > 0) {
+    try {
+      if (qos_file.empty()) qos_file = comp::shippedQosFile().string();
+      comp::loadQosFile(qos_file);
+      comp::ParticipantPtr participant = comp::makeParticipant(domain, profile);
+      FleetReport report;
+      comp::registerType(*participant, fdds::TypeSupport(new comp::msg::Status_PubSubType()));
+      comp::SubscriberPtr subscriber = comp::makeSubscriber(*participant);
+      comp::TopicPtr topic = comp::makeTopic(*participant, "sngnn2d/status", comp::kStatusTypeName);
+      fdds::DataReaderQos sq;
+      subscriber->get_datareader_qos_from_profile("sngnn2d_reliable", sq);
+      comp::ReaderPtr status = comp::makeReader(*subscriber, *topic, sq, &report);
+      comp::CostMapClientOptions options;
+      options.scene_topic.clear();
+      options.all_robots = true;
+      options.costmap_reader_profile = reader_profile;
+      auto maps = std::make_unique<comp::CostMapClient>(
+          *participant, options, [&report](const comp::CostMapReply& r) { report.onMap(r); });
+      std::cout << "costmap_viewer: fleet report over " << fleet_report_s << " s" << std::endl;
+      const auto end =
+          std::chrono::steady_clock::now() + std::chrono::duration<double>(fleet_report_s);
+      while (!g_stop && std::chrono::steady_clock::now() < end) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      maps.reset();  // no listener call after this point
+      status.reset();
+      report.print(std::cout);
+    } catch (const sngnn2d::ConfigError& e) {
+      std::cerr << "costmap_viewer: " << e.what() << '\n';
+      return sngnn2d::kExitUsage;
+    } catch (const std::exception& e) {
+      std::cerr << "costmap_viewer: " << e.what() << '\n';
+      return sngnn2d::kExitRuntimeError;
+    }
+    return sngnn2d::kExitOk;
+  }
 
   try {
     fs::create_directories(out_dir);

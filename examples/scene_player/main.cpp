@@ -2,6 +2,7 @@
 // lines file (the engine's reader: the same conversion as everywhere else) or from the scenario
 // generator. README.md beside this file.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -68,6 +69,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.01, 10000.0));
   app.add_option("--count", count, "Scenes per robot (default: every scene of the file once)");
   app.add_option("--robot-id", robot_ids, "Robot id(s) on the native topic (default robot1)");
+  int robots = 0;
+  auto* o_robots = app.add_option("--robots", robots,
+                                  "Publish for N robots robot0..robot<N-1> on the native topic "
+                                  "(a fleet; instead of --robot-id)")
+                       ->check(CLI::Range(1, 100000));
   app.add_option("--ros2-namespace", namespaces, "Publish on rt/NS/scene instead (repeatable)");
   app.add_option("--qos", qos_file, "Fast DDS XML profiles (default: the shipped file)");
   app.add_option("--profile", profile, "Participant profile");
@@ -112,6 +118,13 @@ int main(int argc, char** argv) {
     return sngnn2d::kExitUsage;
   }
   if (count == 0) count = scenes.size();
+  if (o_robots->count()) {
+    if (!robot_ids.empty()) {
+      std::cerr << "scene_player: --robots and --robot-id exclude each other\n";
+      return sngnn2d::kExitUsage;
+    }
+    for (int i = 0; i < robots; ++i) robot_ids.push_back("robot" + std::to_string(i));
+  }
   if (robot_ids.empty() && namespaces.empty()) robot_ids = {"robot1"};
   for (const auto& id : robot_ids) {
     if (id.empty() || id.size() > comp::kMaxRobotIdLength) {
@@ -134,6 +147,12 @@ int main(int argc, char** argv) {
       return sngnn2d::kExitUsage;
     }
     std::vector<Output> outputs;
+    if (robot_ids.size() > 64) {  // the shipped profiles hold 64 instances (robot ids)
+      auto& limits = qos.resource_limits();
+      limits.max_instances = static_cast<std::int32_t>(robot_ids.size());
+      limits.max_samples =
+          limits.max_instances * std::max<std::int32_t>(1, limits.max_samples_per_instance);
+    }
     if (!robot_ids.empty()) {
       comp::registerType(*participant, fdds::TypeSupport(new comp::KeyedScenePubSubType()));
       auto topic = comp::makeTopic(*participant, "sngnn2d/scene", comp::kKeyedSceneTypeName);
