@@ -74,10 +74,24 @@ class MapLog {
   struct Entry {
     Clock::time_point t;
     std::string writer;
+    double latency_us;  // scene stamp to arrival here
   };
   void add(const comp::CostMapReply& r) {
     std::lock_guard lock(mutex_);
-    maps_[r.robot_id].push_back({Clock::now(), r.writer});
+    maps_[r.robot_id].push_back({Clock::now(), r.writer, r.latency_us});
+  }
+  // The q-quantile of the scene-to-map latency [ms] of every map that arrived in [from, to).
+  double latencyMs(double q, Clock::time_point from, Clock::time_point to) const {
+    std::lock_guard lock(mutex_);
+    std::vector<double> v;
+    for (const auto& [robot, entries] : maps_) {
+      for (const auto& e : entries) {
+        if (e.t >= from && e.t < to && e.latency_us >= 0) v.push_back(e.latency_us / 1e3);
+      }
+    }
+    if (v.empty()) return -1;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
   }
   // Per robot, the writers of the maps that arrived in [from, to).
   std::map<std::string, std::set<std::string>> writers(Clock::time_point from,
@@ -161,14 +175,14 @@ class FleetRig {
   }
 
   // Scenes of every robot every 100 ms, from a thread of the test.
-  void startPublishing() {
+  void startPublishing(int robots = kRobots) {
     publishing_ = true;
-    publisher_ = std::thread([this] {
+    publisher_ = std::thread([this, robots] {
       std::uint32_t seq = 0;
       auto next = Clock::now();
       while (publishing_) {
         ++seq;
-        for (int i = 0; i < kRobots; ++i) {
+        for (int i = 0; i < robots; ++i) {
           auto m = sceneMsg<comp::msg::KeyedScene_>(makeScene(i % 3), robotId(i), seq);
           scenes_.write(m);
         }
@@ -255,6 +269,17 @@ TEST(Fleet, ThreeNodesShareThirtyRobotsAndSurviveASigkill) {
     ASSERT_TRUE(rig.node(n).waitForOutput("ready on domain")) << rig.logs();
   ASSERT_TRUE(rig.scenes().waitForMatch() && rig.status().waitForMatch()) << rig.logs();
   ASSERT_TRUE(rig.waitForMembers(nodes, 3)) << rig.logs();
+  // One robot first: the latency figure to set the fleet's next to.
+  rig.startPublishing(1);
+  ASSERT_TRUE(
+      waitUntil([&] { return !rig.log().writers(Clock::now() - 1h, Clock::now()).empty(); }, 20s));
+  const auto single_from = Clock::now();
+  std::this_thread::sleep_for(1s);
+  const auto single_to = Clock::now();
+  rig.stopPublishing();
+  std::printf("one robot: scene-to-map latency p50 %.2f ms, p99 %.2f ms\n",
+              rig.log().latencyMs(0.5, single_from, single_to),
+              rig.log().latencyMs(0.99, single_from, single_to));
   rig.startPublishing();
 
   // Steady state: 1.5 s after every robot has a map.
@@ -270,6 +295,11 @@ TEST(Fleet, ThreeNodesShareThirtyRobotsAndSurviveASigkill) {
   std::this_thread::sleep_for(1500ms);
   const auto steady_to = Clock::now();
   expectOnePrimaryWriterPerRobot(rig.log(), steady_from, steady_to, nodes);
+  std::printf(
+      "steady state: scene-to-map latency p50 %.2f ms, p99 %.2f ms (stamp to arrival in "
+      "the test process, %d robots at 10 Hz on 3 nodes)\n",
+      rig.log().latencyMs(0.5, steady_from, steady_to),
+      rig.log().latencyMs(0.99, steady_from, steady_to), kRobots);
   const auto status = rig.latestStatus();
   for (const auto& n : nodes) {
     const auto& s = status.at(n);
