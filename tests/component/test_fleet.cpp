@@ -30,10 +30,12 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using SceneWriter = TestWriter<comp::KeyedScenePubSubType>;
 using StatusReader = TestReader<comp::msg::Status_PubSubType>;
+using GridReader = TestReader<comp::nav::OccupancyGrid_PubSubType>;
 
 constexpr const char* kLocal = "sngnn2d_participant_localhost";
 constexpr const char* kFleet = "testfleet";
 constexpr int kRobots = 30;
+constexpr int kRos2Robots = 3;   // robot0..robot2 are also ROS 2 namespaces of every node
 constexpr auto kPeriod = 100ms;  // 10 Hz
 
 std::string robotId(int i) {
@@ -151,7 +153,12 @@ class FleetRig {
         status_(*app_, "sngnn2d/status", "sngnn2d_reliable") {
     std::ofstream(dir_.path() / "node.yaml")
         << "qos: {participant: " << kLocal << "}\n"
-        << "scene_expiry_s: 30\nstatus_period_s: 0.2\nlog_level: info\nfleet: " << kFleet << "\n";
+        << "scene_expiry_s: 30\nstatus_period_s: 0.2\nlog_level: info\nfleet: " << kFleet << "\n"
+        << "ros2_namespaces: [robot0, robot1, robot2]\n";  // their maps also on rt/robotN/costmap
+    for (int i = 0; i < kRos2Robots; ++i) {
+      grids_.push_back(std::make_unique<GridReader>(*app_, "rt/" + robotId(i) + "/costmap",
+                                                    "sngnn2d_ros2_default"));
+    }
     comp::CostMapClientOptions o = clientOptions("any", "sngnn2d_realtime_fleet", true);
     o.scene_topic.clear();
     maps_ = std::make_unique<comp::CostMapClient>(
@@ -216,6 +223,21 @@ class FleetRig {
         timeout);
   }
 
+  // Maps on rt/robotN/costmap (N < kRos2Robots) whose stamp an earlier one had: a second node
+  // publishing the same robot's ROS 2 map. Also returns how many maps there were.
+  std::pair<int, int> ros2Duplicates() const {
+    int duplicates = 0, maps = 0;
+    for (const auto& g : grids_) {
+      std::set<std::pair<std::int32_t, std::uint32_t>> stamps;
+      for (const auto& m : g->samples()) {
+        ++maps;
+        if (!stamps.insert({m.header().stamp().sec(), m.header().stamp().nanosec()}).second) {
+          ++duplicates;
+        }
+      }
+    }
+    return {duplicates, maps};
+  }
   MapLog& log() { return log_; }
   comp::CostMapClient& maps() { return *maps_; }
   SceneWriter& scenes() { return scenes_; }
@@ -227,6 +249,7 @@ class FleetRig {
   comp::ParticipantPtr app_;
   SceneWriter scenes_;
   StatusReader status_;
+  std::vector<std::unique_ptr<GridReader>> grids_;
   MapLog log_;
   std::unique_ptr<comp::CostMapClient> maps_;
   std::map<std::string, std::unique_ptr<Process>> nodes_;
@@ -300,6 +323,11 @@ TEST(Fleet, ThreeNodesShareThirtyRobotsAndSurviveASigkill) {
       "the test process, %d robots at 10 Hz on 3 nodes)\n",
       rig.log().latencyMs(0.5, steady_from, steady_to),
       rig.log().latencyMs(0.99, steady_from, steady_to), kRobots);
+  // ROS 2 subscribers (shared ownership) get each map once: only the primary publishes.
+  const auto [duplicates, grids] = rig.ros2Duplicates();
+  std::printf("rt/robot0..2/costmap: %d maps, %d duplicates\n", grids, duplicates);
+  EXPECT_GT(grids, 0);
+  EXPECT_EQ(duplicates, 0);
   const auto status = rig.latestStatus();
   for (const auto& n : nodes) {
     const auto& s = status.at(n);
