@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -43,6 +44,7 @@ RgcnLayer RgcnLayer::fromModel(const Model& model, int index, Activation activat
 void RgcnLayer::finalize() {
   if (static_cast<int>(relation_weights.size()) != kNumRelations) {
     grid_stack.resize(0, 0);
+    winograd.clear();
     return;
   }
   grid_stack.resize(9 * in, out);
@@ -50,6 +52,28 @@ void RgcnLayer::finalize() {
     grid_stack.middleRows(b * in, in) = relation_weights[static_cast<int>(kLattice[b].relation)];
   }
   grid_stack.topRows(in) += self;
+  // The kernel tap g[u][v] (u, v in 0..2) is the matrix of the neighbour at (u - 1, v - 1); the
+  // transform U = G g G^T with G = [1 0 0; 1/2 1/2 1/2; 1/2 -1/2 1/2; 0 0 1], in double.
+  const double G[4][3] = {{1, 0, 0}, {0.5, 0.5, 0.5}, {0.5, -0.5, 0.5}, {0, 0, 1}};
+  const float* tap[3][3] = {};
+  for (int b = 0; b < 9; ++b) {
+    tap[kLattice[b].di + 1][kLattice[b].dj + 1] =
+        grid_stack.data() + static_cast<std::size_t>(b) * in * out;
+  }
+  const std::size_t mat = static_cast<std::size_t>(in) * out;
+  winograd.assign(16 * mat, 0.0f);
+  for (int x = 0; x < 4; ++x) {
+    for (int y = 0; y < 4; ++y) {
+      float* u = winograd.data() + static_cast<std::size_t>(x * 4 + y) * mat;
+      for (std::size_t q = 0; q < mat; ++q) {
+        double sum = 0.0;
+        for (int a = 0; a < 3; ++a) {
+          for (int c = 0; c < 3; ++c) sum += G[x][a] * G[y][c] * tap[a][c][q];
+        }
+        u[q] = static_cast<float>(sum);
+      }
+    }
+  }
 }
 
 DeconvLayer DeconvLayer::fromModel(const Model& model, int index) {
@@ -200,6 +224,146 @@ void im2colLattice(const float* h, int n, int in, float* cols) {
   }
 }
 
+#ifdef SNGNN2D_HAVE_AVX2_EXP
+// The input transform V = B^T d B of one tile, 8 channels at a time; returns the channels done.
+__attribute__((target("avx2,fma"))) int winogradInputAvx2(const float* const (&d)[4][4],
+                                                          float* const (&dst)[16], int in) {
+  int ch = 0;
+  for (; ch + 8 <= in; ch += 8) {
+    __m256 w[4][4];
+    for (int c = 0; c < 4; ++c) {
+      const __m256 d0 = _mm256_loadu_ps(d[0][c] + ch), d1 = _mm256_loadu_ps(d[1][c] + ch);
+      const __m256 d2 = _mm256_loadu_ps(d[2][c] + ch), d3 = _mm256_loadu_ps(d[3][c] + ch);
+      w[0][c] = _mm256_sub_ps(d0, d2);
+      w[1][c] = _mm256_add_ps(d1, d2);
+      w[2][c] = _mm256_sub_ps(d2, d1);
+      w[3][c] = _mm256_sub_ps(d1, d3);
+    }
+    for (int x = 0; x < 4; ++x) {
+      _mm256_storeu_ps(dst[x * 4 + 0] + ch, _mm256_sub_ps(w[x][0], w[x][2]));
+      _mm256_storeu_ps(dst[x * 4 + 1] + ch, _mm256_add_ps(w[x][1], w[x][2]));
+      _mm256_storeu_ps(dst[x * 4 + 2] + ch, _mm256_sub_ps(w[x][2], w[x][1]));
+      _mm256_storeu_ps(dst[x * 4 + 3] + ch, _mm256_sub_ps(w[x][1], w[x][3]));
+    }
+  }
+  return ch;
+}
+
+// The output transform Y = A^T M A of one tile, 8 channels at a time; returns the channels done.
+__attribute__((target("avx2,fma"))) int winogradOutputAvx2(const float* const (&src)[16],
+                                                           float* y00, float* y01, float* y10,
+                                                           float* y11, int outw) {
+  int co = 0;
+  for (; co + 8 <= outw; co += 8) {
+    __m256 s0[4], s1[4];
+    for (int y = 0; y < 4; ++y) {
+      const __m256 m0 = _mm256_loadu_ps(src[y] + co), m1 = _mm256_loadu_ps(src[4 + y] + co);
+      const __m256 m2 = _mm256_loadu_ps(src[8 + y] + co), m3 = _mm256_loadu_ps(src[12 + y] + co);
+      s0[y] = _mm256_add_ps(_mm256_add_ps(m0, m1), m2);
+      s1[y] = _mm256_sub_ps(_mm256_sub_ps(m1, m2), m3);
+    }
+    _mm256_storeu_ps(y00 + co, _mm256_add_ps(_mm256_add_ps(s0[0], s0[1]), s0[2]));
+    _mm256_storeu_ps(y01 + co, _mm256_sub_ps(_mm256_sub_ps(s0[1], s0[2]), s0[3]));
+    _mm256_storeu_ps(y10 + co, _mm256_add_ps(_mm256_add_ps(s1[0], s1[1]), s1[2]));
+    _mm256_storeu_ps(y11 + co, _mm256_sub_ps(_mm256_sub_ps(s1[1], s1[2]), s1[3]));
+  }
+  return co;
+}
+#endif
+
+// The grid lattice by Winograd F(2x2, 3x3) (Lavin and Gray 2016): the n x n grid (n even) in
+// 2 x 2 output tiles, each from a 4 x 4 input patch (zero outside the grid); per tile and channel
+// V = B^T d B, then 16 products M_e = V_e U_e (tiles x in times in x out), then Y = A^T M A.
+// `out` gets the grid rows (n * n x outw); `work` is scratch.
+void latticeWinograd(const float* h, int n, int in, int outw, const std::vector<float>& u,
+                     float* out, std::vector<float>& work) {
+  const int t = n / 2;  // tiles per side
+  const std::size_t tiles = static_cast<std::size_t>(t) * t;
+  const std::size_t vsize = 16 * tiles * in, msize = 16 * tiles * outw;
+  if (work.size() < vsize + msize + in) work.resize(vsize + msize + in);
+  float* v = work.data();
+  float* m = v + vsize;
+  float* zero = m + msize;
+  std::fill(zero, zero + in, 0.0f);
+  const auto pixel = [&](int r, int c) -> const float* {
+    return r < 0 || r >= n || c < 0 || c >= n ? zero
+                                              : h + (static_cast<std::size_t>(r) * n + c) * in;
+  };
+  for (int ti = 0; ti < t; ++ti) {
+    for (int tj = 0; tj < t; ++tj) {
+      const std::size_t tile = static_cast<std::size_t>(ti) * t + tj;
+      const float* d[4][4];
+      for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 4; ++c) d[r][c] = pixel(2 * ti - 1 + r, 2 * tj - 1 + c);
+      }
+      float* dst[16];
+      for (int e = 0; e < 16; ++e) dst[e] = v + (e * tiles + tile) * in;
+      int ch = 0;
+#ifdef SNGNN2D_HAVE_AVX2_EXP
+      if (useAvx2()) ch = winogradInputAvx2(d, dst, in);
+#endif
+      for (; ch < in; ++ch) {
+        float w[4][4];  // B^T d: rows combined
+        for (int c = 0; c < 4; ++c) {
+          const float d0 = d[0][c][ch], d1 = d[1][c][ch], d2 = d[2][c][ch], d3 = d[3][c][ch];
+          w[0][c] = d0 - d2;
+          w[1][c] = d1 + d2;
+          w[2][c] = d2 - d1;
+          w[3][c] = d1 - d3;
+        }
+        for (int x = 0; x < 4; ++x) {  // (B^T d) B: columns combined
+          dst[x * 4 + 0][ch] = w[x][0] - w[x][2];
+          dst[x * 4 + 1][ch] = w[x][1] + w[x][2];
+          dst[x * 4 + 2][ch] = w[x][2] - w[x][1];
+          dst[x * 4 + 3][ch] = w[x][1] - w[x][3];
+        }
+      }
+    }
+  }
+  const std::size_t mat = static_cast<std::size_t>(in) * outw;
+  for (int e = 0; e < 16; ++e) {
+    gemm(static_cast<int>(tiles), outw, in, v + e * tiles * in, in, u.data() + e * mat, outw,
+         m + e * tiles * outw, outw);
+  }
+  for (int ti = 0; ti < t; ++ti) {
+    for (int tj = 0; tj < t; ++tj) {
+      const std::size_t tile = static_cast<std::size_t>(ti) * t + tj;
+      const float* src[16];
+      for (int e = 0; e < 16; ++e) src[e] = m + (e * tiles + tile) * outw;
+      float* y00 = out + (static_cast<std::size_t>(2 * ti) * n + 2 * tj) * outw;
+      float* y01 = y00 + outw;
+      float* y10 = y00 + static_cast<std::size_t>(n) * outw;
+      float* y11 = y10 + outw;
+      int co = 0;
+#ifdef SNGNN2D_HAVE_AVX2_EXP
+      if (useAvx2()) co = winogradOutputAvx2(src, y00, y01, y10, y11, outw);
+#endif
+      for (; co < outw; ++co) {
+        float s[2][4];  // A^T M: rows combined
+        for (int y = 0; y < 4; ++y) {
+          const float m0 = src[y][co], m1 = src[4 + y][co], m2 = src[8 + y][co],
+                      m3 = src[12 + y][co];
+          s[0][y] = m0 + m1 + m2;
+          s[1][y] = m1 - m2 - m3;
+        }
+        y00[co] = s[0][0] + s[0][1] + s[0][2];
+        y01[co] = s[0][1] - s[0][2] - s[0][3];
+        y10[co] = s[1][0] + s[1][1] + s[1][2];
+        y11[co] = s[1][1] - s[1][2] - s[1][3];
+      }
+    }
+  }
+}
+
+// SNGNN2D_LATTICE=im2col keeps the product of im2col and grid_stack (the reference form).
+bool useWinograd() {
+  static const bool yes = [] {
+    const char* v = std::getenv("SNGNN2D_LATTICE");
+    return v == nullptr || std::string(v) != "im2col";
+  }();
+  return yes;
+}
+
 }  // namespace
 
 void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, RowMap out,
@@ -208,7 +372,9 @@ void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, R
   const int n = g.grid_n;
   const bool lattice = n > 0 && layer.grid_stack.rows() == 9 * in;
   const int grid_nodes = lattice ? n * n : 0;
-  if (lattice) {
+  if (lattice && n % 2 == 0 && !layer.winograd.empty() && useWinograd()) {
+    latticeWinograd(h.data(), n, in, outw, layer.winograd, out.data(), scratch);
+  } else if (lattice) {
     // im2col: row (i, j) holds the node's own features and its 8 neighbours' (zero outside).
     const std::size_t need = static_cast<std::size_t>(grid_nodes) * 9 * in;
     if (scratch.size() < need) scratch.resize(need);

@@ -28,6 +28,10 @@ struct RgcnLayer {
   /// left; from right; ahead-left; ahead-right; behind-left; behind-right], (9 in) x out.
   /// Derived from the above by finalize(); used when the graph has the builder's grid.
   RowMatrixXf grid_stack;
+  /// The same lattice as a 3x3 kernel in the Winograd F(2x2, 3x3) domain: 16 matrices in x out,
+  /// U_e = (G g G^T)_e, row-major one after the other. Derived by finalize() with grid_stack; used
+  /// for grids of even side (issue 16: 2.25 times fewer multiplications than the product above).
+  std::vector<float> winograd;
 
   /// Composes a layer from model tensors gnn.<index>.{basis,coeff,self,bias}.
   static RgcnLayer fromModel(const Model& model, int index, Activation activation);
