@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <csignal>
+#include <cstdlib>
 #include <ctime>
 #include <iostream>
 
@@ -103,6 +104,11 @@ int main(int argc, char** argv) {
   auto* o_node_name = app.add_option("--node-name", node_name,
                                      "Node name (Status, fleet membership; unique in a fleet; "
                                      "default sngnn2d, in a fleet <host>-<pid>)");
+  std::string discovery_servers;
+  auto* o_discovery = app.add_option(
+      "--discovery-server", discovery_servers,
+      "Discover through Fast DDS discovery servers instead of multicast: 'IP:PORT[;IP:PORT...]', "
+      "as ROS_DISCOVERY_SERVER (which it sets; docs/fleet.md)");
   auto* o_expiry =
       app.add_option("--expiry", expiry_s, "Drop scenes older than this [s] (0: never)");
   auto* o_log = app.add_option("--log-level", log_level, "debug, info, warning or error");
@@ -203,6 +209,16 @@ int main(int argc, char** argv) {
     std::cerr << "sngnn2d_node: cannot load model '" << config.model.string() << "': " << e.what()
               << '\n';
     return kExitModel;
+  }
+
+  // Fast DDS 2.9 makes a participant of SIMPLE discovery a client of the servers that
+  // ROS_DISCOVERY_SERVER lists, as ROS 2 does: the flag only sets it for this process.
+  if (o_discovery->count() && ::setenv("ROS_DISCOVERY_SERVER", discovery_servers.c_str(), 1) != 0) {
+    std::cerr << "sngnn2d_node: cannot set ROS_DISCOVERY_SERVER\n";
+    return kExitConfig;
+  }
+  if (const char* servers = std::getenv("ROS_DISCOVERY_SERVER"); servers != nullptr && *servers) {
+    logger->info(std::string("discovery through the servers of ROS_DISCOVERY_SERVER: ") + servers);
   }
 
   try {
