@@ -92,8 +92,10 @@ void applyActivation(Activation activation, float* data, std::size_t n);
 /// `scratch` grows to the largest relation seen and is reused across calls.
 /// When the graph has a grid (grid_n > 0, as GraphBuilder makes it: grid nodes first, the
 /// lattice relations exactly the 8-neighbourhood with norm 1), the lattice relations and the
-/// self-connection of grid nodes are computed as one (n^2 x 9 in) x (9 in x out) product, an
-/// im2col 3 x 3 convolution; every other relation goes through the per-relation path.
+/// self-connection of grid nodes are computed as a 3 x 3 convolution: by Winograd F(2x2, 3x3)
+/// (RgcnLayer::winograd) when n is even, else (or with SNGNN2D_LATTICE=im2col in the environment)
+/// as one (n^2 x 9 in) x (9 in x out) im2col product; every other relation goes through the
+/// per-relation path.
 void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, RowMap out,
                  std::vector<float>& scratch);
 
