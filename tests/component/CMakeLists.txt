@@ -107,6 +107,11 @@ sngnn2d_add_test(test_component_fleet_long FASTDDS TIMEOUT 180
 target_compile_definitions(test_component_fleet_long PRIVATE SNGNN2D_FLEET_LONG=1
   SNGNN2D_NODE_EXE="$<TARGET_FILE:sngnn2d_node>")
 add_dependencies(test_component_fleet_long sngnn2d_node)
+find_program(SNGNN2D_FAST_DISCOVERY_SERVER_EXE fast-discovery-server)  # fastdds-tools
+if(SNGNN2D_FAST_DISCOVERY_SERVER_EXE)
+  target_compile_definitions(test_component_fleet_long PRIVATE
+    SNGNN2D_FAST_DISCOVERY_SERVER="${SNGNN2D_FAST_DISCOVERY_SERVER_EXE}")
+endif()
 
 # Every example prints --help and refuses bad arguments with a non-zero code.
 if(TARGET scene_player)

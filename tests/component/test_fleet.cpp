@@ -15,6 +15,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "dds_test_util.hpp"
@@ -70,6 +71,14 @@ const fs::path& smallModel() {
   return file.path;
 }
 
+// The participant part of a writer's handle as CostMapReply prints it ("a.b. ... .p", 16 hex
+// bytes): the first 12 bytes.
+std::string participantOf(const std::string& handle) {
+  std::size_t pos = 0;
+  for (int i = 0; i < 12 && pos != std::string::npos; ++i) pos = handle.find('.', pos + 1);
+  return pos == std::string::npos ? handle : handle.substr(0, pos);
+}
+
 // Every map the test's exclusive reader takes: per robot, arrival time and writer.
 class MapLog {
  public:
@@ -122,7 +131,33 @@ class MapLog {
     }
     return std::max(gap, seconds(to - last));
   }
-  // Changes of writer between consecutive maps of `robot` in [from, to).
+  // The nodes (participants) that served `robot` in [from, to), in order, with the time [s] from
+  // `from` of each one's first map and how many maps in a row: for failure messages.
+  std::string ownerSequence(const std::string& robot, Clock::time_point from,
+                            Clock::time_point to) const {
+    std::lock_guard lock(mutex_);
+    std::ostringstream out;
+    std::string last;
+    int run = 0;
+    auto it = maps_.find(robot);
+    if (it == maps_.end()) return {};
+    for (const auto& e : it->second) {
+      if (e.t < from || e.t >= to) continue;
+      const std::string node = participantOf(e.writer);
+      if (node != last) {
+        if (!last.empty()) out << " x" << run << ",";
+        out << " writer " << e.writer << " at " << seconds(e.t - from) << " s";
+        last = node;
+        run = 0;
+      }
+      ++run;
+    }
+    out << " x" << run;
+    return out.str();
+  }
+  // Changes of node between consecutive maps of `robot` in [from, to): a node's two writers
+  // (primary and backup strength) share its participant, the first 12 of the handle's 16 bytes
+  // (the backup takes over on its backup writer, then moves the robot to its primary writer).
   int ownerChanges(const std::string& robot, Clock::time_point from, Clock::time_point to) const {
     std::lock_guard lock(mutex_);
     int changes = 0;
@@ -131,8 +166,9 @@ class MapLog {
     if (it == maps_.end()) return 0;
     for (const auto& e : it->second) {
       if (e.t < from || e.t >= to) continue;
-      if (!last.empty() && e.writer != last) ++changes;
-      last = e.writer;
+      const std::string node = participantOf(e.writer);
+      if (!last.empty() && node != last) ++changes;
+      last = node;
     }
     return changes;
   }
@@ -466,7 +502,7 @@ TEST(FleetLong, SigstopTakeoverAndHandBack) {
       EXPECT_GE(changes, 1) << r << " of sngnn2d-b was never taken over";
     }
     worst_gap = std::max(worst_gap, rig.log().longestGap(r, stopped, end));
-    EXPECT_LE(changes, 2) << r;
+    EXPECT_LE(changes, 2) << r << ": " << rig.log().ownerSequence(r, stopped, end);
   }
   const auto status = rig.latestStatus();
   std::printf(
@@ -478,6 +514,87 @@ TEST(FleetLong, SigstopTakeoverAndHandBack) {
       static_cast<unsigned long long>(status.at("sngnn2d-c").fleet_membership_changes()));
   expectOnePrimaryWriterPerRobot(rig.log(), end - 1s, end, nodes);
   rig.stopPublishing();
+}
+
+// Two Fast DDS discovery servers, no multicast peers: the nodes (--discovery-server) and the
+// test's participant (ROS_DISCOVERY_SERVER) are their clients. One server SIGKILLed: the members
+// stay matched and a node started after that still joins.
+TEST(FleetLong, TwoDiscoveryServersOneKilledANewNodeStillJoins) {
+#ifndef SNGNN2D_FAST_DISCOVERY_SERVER
+  GTEST_SKIP() << "fast-discovery-server (fastdds-tools) not found at configure time";
+#else
+  const std::string servers = "127.0.0.1:11911;127.0.0.1:11912";
+  ASSERT_EQ(::setenv("ROS_DISCOVERY_SERVER", servers.c_str(), 1), 0);
+  struct Unset {
+    ~Unset() { ::unsetenv("ROS_DISCOVERY_SERVER"); }
+  } unset;
+  const int domain = 231;  // as the other long cases (RESOURCE_LOCK)
+  TempDir dir("fleet_ds");
+  // The default participant profile (SIMPLE discovery, which ROS_DISCOVERY_SERVER turns into a
+  // client), not the loopback one of the other cases.
+  std::ofstream(dir.path() / "node.yaml")
+      << "scene_expiry_s: 30\nstatus_period_s: 0.2\nlog_level: info\nfleet: dsfleet\n";
+  auto app = testParticipant(domain, "sngnn2d_participant");
+  StatusReader status(*app, "sngnn2d/status", "sngnn2d_reliable");
+  std::map<std::string, std::unique_ptr<Process>> nodes;
+  auto start = [&](const std::string& name) {
+    nodes[name] = std::make_unique<Process>(std::vector<std::string>{
+        "--model", smallModel().string(), "--config", (dir.path() / "node.yaml").string(),
+        "--domain", std::to_string(domain), "--node-name", name, "--discovery-server", servers});
+  };
+  auto members = [&](const std::vector<std::string>& names, std::uint32_t n) {
+    return waitUntil(
+        [&] {
+          std::map<std::string, std::uint32_t> last;
+          for (const auto& m : status.samples()) last[m.node_name()] = m.fleet_members();
+          return std::all_of(names.begin(), names.end(), [&](const std::string& name) {
+            auto it = last.find(name);
+            return it != last.end() && it->second == n;
+          });
+        },
+        20s);
+  };
+  auto logs = [&] {
+    std::string s;
+    for (const auto& [name, p] : nodes) s += "--- " + name + "\n" + p->output();
+    return s;
+  };
+  // Before any server runs, two nodes must not find each other: they are clients, not SIMPLE
+  // (multicast) peers.
+  start("sngnn2d-a");
+  start("sngnn2d-b");
+  ASSERT_TRUE(nodes.at("sngnn2d-a")->waitForOutput("ready on domain") &&
+              nodes.at("sngnn2d-b")->waitForOutput("ready on domain"))
+      << logs();
+  std::this_thread::sleep_for(1500ms);  // a control: what multicast discovery would find by now
+  EXPECT_EQ(nodes.at("sngnn2d-a")->output().find("members ["), std::string::npos)
+      << "the nodes found each other without a discovery server\n"
+      << logs();
+  Process ds0({"-i", "0", "-l", "127.0.0.1", "-p", "11911"}, SNGNN2D_FAST_DISCOVERY_SERVER);
+  Process ds1({"-i", "1", "-l", "127.0.0.1", "-p", "11912"}, SNGNN2D_FAST_DISCOVERY_SERVER);
+  ASSERT_TRUE(ds0.waitForOutput("Server is running") && ds1.waitForOutput("Server is running"))
+      << ds0.output() << ds1.output();
+  ASSERT_TRUE(members({"sngnn2d-a", "sngnn2d-b"}, 2)) << logs();
+  ds0.signal(SIGKILL);
+  EXPECT_EQ(ds0.wait(), -2);
+  const auto killed = Clock::now();
+  const auto stampNs = [](const builtin_interfaces::msg::dds_::Time_& t) {
+    return static_cast<std::int64_t>(t.sec()) * 1'000'000'000 + t.nanosec();
+  };
+  const std::int64_t killed_ns = stampNs(comp::stampNow());
+  start("sngnn2d-c");
+  EXPECT_TRUE(members({"sngnn2d-a", "sngnn2d-b", "sngnn2d-c"}, 3)) << logs();
+  std::printf("discovery server 0 killed: a new node in every member's view %.3f s later\n",
+              seconds(Clock::now() - killed));
+  // Nothing unmatched: after the kill the first two never fell back to a fleet of one.
+  int checked = 0;
+  for (const auto& m : status.samples()) {
+    if (m.node_name() == "sngnn2d-c" || stampNs(m.header().stamp()) < killed_ns) continue;
+    ++checked;
+    EXPECT_GE(m.fleet_members(), 2u) << m.node_name();
+  }
+  EXPECT_GT(checked, 0);
+#endif
 }
 
 #endif
