@@ -261,8 +261,16 @@ void Component::Impl::updateFleetMembers(const char* why) {
       if (was_primary && !is_primary && costmap_writer_) {
         costmap_writer_->unregister_instance(&key, dds::HANDLE_NIL);
       }
-      if (was_backup && !is_backup && backup_costmap_writer_) {
+      // A backup that becomes primary keeps its backup instance until its first map on the
+      // primary writer (writeNativeMap): unregistered at once, the reader would take the robot
+      // from another node's backup writer for the scene period in between (measured: an extra
+      // owner change at SIGSTOP takeovers).
+      const bool held = fleet_backup_release_.count(c.robot) > 0;
+      if (was_backup && !is_backup && is_primary) {
+        fleet_backup_release_.insert(c.robot);
+      } else if (((was_backup && !is_backup) || (held && !is_primary)) && backup_costmap_writer_) {
         backup_costmap_writer_->unregister_instance(&key, dds::HANDLE_NIL);
+        fleet_backup_release_.erase(c.robot);
       }
     }
   }
@@ -294,8 +302,17 @@ bool Component::Impl::writeNativeMap(msg::KeyedCostMap_& map) {
   std::lock_guard lock(fleet_mutex_);  // the role and the write together: see updateFleetMembers
   if (!fleet_view_) return true;
   switch (fleet_view_->role(map.robot_id().to_string())) {
-    case FleetRole::kPrimary:
-      return costmap_writer_ && costmap_writer_->write(&map);
+    case FleetRole::kPrimary: {
+      const bool written = costmap_writer_ && costmap_writer_->write(&map);
+      if (written && backup_costmap_writer_ && !fleet_backup_release_.empty()) {
+        if (auto it = fleet_backup_release_.find(map.robot_id().to_string());
+            it != fleet_backup_release_.end()) {
+          backup_costmap_writer_->unregister_instance(&map, dds::HANDLE_NIL);
+          fleet_backup_release_.erase(it);
+        }
+      }
+      return written;
+    }
     case FleetRole::kBackup:
       return backup_costmap_writer_ && backup_costmap_writer_->write(&map);
     case FleetRole::kNone:

@@ -19,6 +19,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <unordered_map>
@@ -305,6 +306,9 @@ struct Component::Impl {
   mutable std::mutex fleet_mutex_;  // guards fleet_view_, fleet_peers_ and the map writes' routing
   std::unique_ptr<FleetView> fleet_view_;
   std::map<std::array<std::uint8_t, 16>, FleetPeer> fleet_peers_;  // by writer GUID
+  // Robots this node went from backup to primary for whose backup-writer instance waits for the
+  // first map on the primary writer before it is unregistered (updateFleetMembers).
+  std::set<std::string> fleet_backup_release_;
   // The member writer's last assertion (fleetLoop) and, after this process stood still (SIGSTOP,
   // a stalled machine) for longer than half a lease, until when liveliness losses are held back:
   // the members' leases ran out on this side's clock while it stood still, not theirs.
