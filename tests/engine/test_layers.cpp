@@ -62,14 +62,16 @@ RowMatrixXf naiveRgcn(const Graph& g, const Model& m, int l, const RowMatrixXf& 
   return y;
 }
 
-TEST(RgcnLayer, MatchesNaiveLoopsOnRandomGraph) {
+// Each layer of a random model on grid side `grid_n` against naiveRgcn. An even side takes the
+// Winograd F(2x2, 3x3) path for the lattice, an odd one im2col and the stacked product.
+void expectLayersMatchNaive(int grid_n, const std::vector<int>& widths, double tol) {
   std::mt19937 rng(7);
   GraphGeometry geo;
-  geo.grid_n = 5;  // small grid, every relation type present
+  geo.grid_n = grid_n;
   GraphBuilder builder(geo);
   const Graph g = builder.build(randomScene(rng, 4, 2));
   ArchitectureOptions arch;
-  arch.hidden_widths = {6, 5};
+  arch.hidden_widths = widths;
   arch.num_bases = 3;
   Model m = initRandomModel(arch, 11);
   // Non-zero biases so they are tested too.
@@ -80,17 +82,31 @@ TEST(RgcnLayer, MatchesNaiveLoopsOnRandomGraph) {
   for (const auto& rel : g.relations) used += rel.numEdges() > 0;
   ASSERT_EQ(used, kNumRelations);
   RowMatrixXf h = g.featureMatrix();
-  for (int l = 0; l < 3; ++l) {
-    const Activation act = l == 2 ? Activation::Identity : Activation::Elu;
+  const int layers = static_cast<int>(widths.size()) + 1;
+  for (int l = 0; l < layers; ++l) {
+    const Activation act = l == layers - 1 ? Activation::Identity : Activation::Elu;
     const RgcnLayer layer = RgcnLayer::fromModel(m, l, act);
     RowMatrixXf out(g.num_nodes, layer.out);
     std::vector<float> scratch;
     rgcnForward(g, layer, ConstRowMap(h.data(), h.rows(), h.cols()),
                 RowMap(out.data(), out.rows(), out.cols()), scratch);
     const RowMatrixXf expected = naiveRgcn(g, m, l, h, act);
-    EXPECT_TRUE(test::matricesNear(out, expected, 1e-4)) << "layer " << l;
+    EXPECT_TRUE(test::matricesNear(out, expected, tol)) << "grid " << grid_n << ", layer " << l;
     h = expected;
   }
+}
+
+TEST(RgcnLayer, MatchesNaiveLoopsOnRandomGraph) {
+  expectLayersMatchNaive(5, {6, 5}, 1e-4);  // small odd grid, every relation type present
+}
+
+// The lattice of an even grid goes through the Winograd transform (unless SNGNN2D_LATTICE=im2col):
+// the smallest even grid, one with a partial vector tail (widths 5, 9), and the builder's 18 x 18
+// at the shipped models' width 24.
+TEST(RgcnLayer, WinogradLatticeOfEvenGridsMatchesNaiveLoops) {
+  expectLayersMatchNaive(4, {6, 5}, 1e-4);
+  expectLayersMatchNaive(6, {9, 5}, 1e-4);
+  expectLayersMatchNaive(18, {24, 24}, 1e-4);
 }
 
 // Naive transposed convolution from PyTorch's definition, CHW layout, weight [Cin, Cout, k, k].
