@@ -58,7 +58,9 @@ dds::DataWriterQos Component::Impl::fleetMapWriterQos(dds::DataWriterQos qos, bo
 }
 
 void Component::Impl::createFleetEntities() {
-  fleet_view_ = std::make_unique<FleetView>(config_.node_name);
+  // Robot ids come from the wire: the cache is bounded like the keyed readers' instances.
+  fleet_view_ = std::make_unique<FleetView>(config_.node_name,
+                                            static_cast<std::size_t>(config_.max_robot_ids));
   registerType(participant_, dds::TypeSupport(new FleetMemberPubSubType()));
   if (costmap_topic_) {
     dds::DataWriterQos qos = fleetMapWriterQos(

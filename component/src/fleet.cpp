@@ -61,7 +61,8 @@ FleetAssignment assignRobot(std::string_view robot, const std::vector<std::strin
   return {*first, second != nullptr ? *second : std::string()};
 }
 
-FleetView::FleetView(std::string self) : self_(std::move(self)) {
+FleetView::FleetView(std::string self, std::size_t max_known)
+    : self_(std::move(self)), max_known_(max_known) {
   if (self_.empty()) throw std::invalid_argument("FleetView: the node name is empty");
   members_ = {self_};
 }
@@ -87,8 +88,12 @@ std::vector<FleetChange> FleetView::setMembers(std::vector<std::string> members)
 const FleetAssignment& FleetView::assignment(const std::string& robot) {
   if (robot.empty()) throw std::invalid_argument("FleetView: the robot id is empty");
   auto it = robots_.find(robot);
-  if (it == robots_.end()) it = robots_.emplace(robot, assignRobot(robot, members_)).first;
-  return it->second;
+  if (it != robots_.end()) return it->second;
+  if (max_known_ != 0 && robots_.size() >= max_known_) {
+    uncached_ = assignRobot(robot, members_);
+    return uncached_;
+  }
+  return robots_.emplace(robot, assignRobot(robot, members_)).first->second;
 }
 
 FleetRole FleetView::role(const std::string& robot) {

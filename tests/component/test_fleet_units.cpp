@@ -161,6 +161,25 @@ TEST(FleetView, RolesAndChangesAsMembersComeAndGo) {
   EXPECT_EQ(primaryMoves(changes), expected_moves);
 }
 
+// Robot ids come from the wire: past max_known a robot is answered but not cached, so a flood of
+// new ids cannot grow the view, and the cached robots' changes are still reported.
+TEST(FleetView, RobotsBeyondMaxKnownAreAnsweredNotCached) {
+  FleetView view("fleet-a", 10);
+  ASSERT_TRUE(view.setMembers({"fleet-b", "fleet-c"}).size() == 0u);
+  const auto rs = robots(1000);
+  for (const auto& r : rs) {
+    const auto a = assignRobot(r, {"fleet-a", "fleet-b", "fleet-c"});
+    EXPECT_EQ(view.assignment(r), a) << r;
+  }
+  EXPECT_EQ(view.knownRobots(), 10u);
+  const auto changes = view.setMembers({"fleet-b"});
+  EXPECT_LE(changes.size(), 10u);
+  for (const auto& c : changes) {
+    EXPECT_NE(std::find(rs.begin(), rs.begin() + 10, c.robot), rs.begin() + 10) << c.robot;
+  }
+  EXPECT_EQ(view.assignment(rs[999]), assignRobot(rs[999], {"fleet-a", "fleet-b"}));
+}
+
 TEST(FleetView, BadNamesThrow) {
   EXPECT_THROW(FleetView(""), std::invalid_argument);
   FleetView view("a");

@@ -44,8 +44,11 @@ struct FleetChange {
 /// each one's assignment cached. Not thread-safe (the component guards it with a mutex).
 class FleetView {
  public:
+  /// `max_known`: at most this many robots are cached (0: no limit). The robot ids come from the
+  /// wire, so the node passes its max_robot_ids: past the limit a new robot's assignment is
+  /// computed on every call and not cached, and its changes are not reported by setMembers().
   /// @throws std::invalid_argument when `self` is empty.
-  explicit FleetView(std::string self);
+  explicit FleetView(std::string self, std::size_t max_known = 0);
 
   const std::string& self() const { return self_; }
   /// The alive members, sorted, self included.
@@ -55,7 +58,8 @@ class FleetView {
   /// returns the known robots whose primary or backup changed. Empty names are ignored.
   std::vector<FleetChange> setMembers(std::vector<std::string> members);
 
-  /// The assignment of `robot` (a robot not seen before becomes known). @throws
+  /// The assignment of `robot` (a robot not seen before becomes known while fewer than
+  /// max_known are). The reference is valid until the next call. @throws
   /// std::invalid_argument when `robot` is empty.
   const FleetAssignment& assignment(const std::string& robot);
   /// What self is for `robot` (see assignment()).
@@ -67,8 +71,10 @@ class FleetView {
 
  private:
   std::string self_;
+  std::size_t max_known_;
   std::vector<std::string> members_;
   std::map<std::string, FleetAssignment> robots_;
+  FleetAssignment uncached_;  ///< the last answer for a robot beyond max_known_
 };
 
 /// Robots whose primary differs between the two assignments of each change.
