@@ -355,29 +355,6 @@ void latticeWinograd(const float* h, int n, int in, int outw, const std::vector<
   }
 }
 
-// col2imAdd (layers.hpp) with the channel count C known at compile time: the same loops.
-template <int C>
-void col2imAddFixed(const float* cols, int size, int kernel, int stride, int padding, float* out) {
-  const int osize = (size - 1) * stride - 2 * padding + kernel;
-  const std::size_t window = static_cast<std::size_t>(kernel) * kernel * C;
-  for (int iy = 0; iy < size; ++iy) {
-    for (int ix = 0; ix < size; ++ix) {
-      const float* src = cols + static_cast<std::size_t>(iy * size + ix) * window;
-      for (int ky = 0; ky < kernel; ++ky) {
-        const int oy = iy * stride - padding + ky;
-        if (oy < 0 || oy >= osize) continue;
-        for (int kx = 0; kx < kernel; ++kx) {
-          const int ox = ix * stride - padding + kx;
-          if (ox < 0 || ox >= osize) continue;
-          float* dst = out + static_cast<std::size_t>(oy * osize + ox) * C;
-          const float* sp = src + static_cast<std::size_t>(ky * kernel + kx) * C;
-          for (int co = 0; co < C; ++co) dst[co] += sp[co];
-        }
-      }
-    }
-  }
-}
-
 // SNGNN2D_LATTICE=im2col keeps the product of im2col and grid_stack (the reference form).
 bool useWinograd() {
   static const bool yes = [] {
@@ -484,13 +461,13 @@ void deconvForward(const DeconvLayer& layer, int size, const ConstRowMap& in, Ro
   // tap): the generic one was 17 % of a forward pass (issue 16). Same sums in the same order.
   switch (co_n) {
     case 1:
-      col2imAddFixed<1>(cols.data(), size, k, layer.stride, layer.padding, out.data());
+      col2imAdd<float, 1>(cols.data(), size, k, layer.stride, layer.padding, 1, out.data());
       break;
     case 8:
-      col2imAddFixed<8>(cols.data(), size, k, layer.stride, layer.padding, out.data());
+      col2imAdd<float, 8>(cols.data(), size, k, layer.stride, layer.padding, 8, out.data());
       break;
     case 16:
-      col2imAddFixed<16>(cols.data(), size, k, layer.stride, layer.padding, out.data());
+      col2imAdd<float, 16>(cols.data(), size, k, layer.stride, layer.padding, 16, out.data());
       break;
     default:
       col2imAdd(cols.data(), size, k, layer.stride, layer.padding, co_n, out.data());

@@ -217,6 +217,26 @@ class FleetRig {
     return s;
   }
 
+  // Starts the nodes named and waits until each is ready, the test's endpoints have matched, and
+  // every node counts all of them as members. @return whether that happened (logs() says why not).
+  bool startFleet(const std::vector<std::string>& names) {
+    for (const auto& n : names) startNode(n);
+    for (const auto& n : names) {
+      if (!node(n).waitForOutput("ready on domain")) return false;
+    }
+    return scenes_.waitForMatch() && status_.waitForMatch() &&
+           waitForMembers(names, static_cast<std::uint32_t>(names.size()));
+  }
+  // Whether every robot has had a map, waiting up to 20 s.
+  bool waitForEveryRobotServed() {
+    return waitUntil(
+        [&] {
+          return log_.writers(Clock::now() - 1h, Clock::now()).size() ==
+                 static_cast<std::size_t>(kRobots);
+        },
+        20s);
+  }
+
   // Scenes of every robot every 100 ms, from a thread of the test.
   void startPublishing(int robots = kRobots) {
     publishing_ = true;
@@ -323,11 +343,7 @@ void expectOnePrimaryWriterPerRobot(const MapLog& log, Clock::time_point from, C
 TEST(Fleet, ThreeNodesShareThirtyRobotsAndSurviveASigkill) {
   FleetRig rig(230);
   const std::vector<std::string> nodes = {"sngnn2d-a", "sngnn2d-b", "sngnn2d-c"};
-  for (const auto& n : nodes) rig.startNode(n);
-  for (const auto& n : nodes)
-    ASSERT_TRUE(rig.node(n).waitForOutput("ready on domain")) << rig.logs();
-  ASSERT_TRUE(rig.scenes().waitForMatch() && rig.status().waitForMatch()) << rig.logs();
-  ASSERT_TRUE(rig.waitForMembers(nodes, 3)) << rig.logs();
+  ASSERT_TRUE(rig.startFleet(nodes)) << rig.logs();
   // One robot first: the latency figure to set the fleet's next to.
   rig.startPublishing(1);
   ASSERT_TRUE(
@@ -342,13 +358,7 @@ TEST(Fleet, ThreeNodesShareThirtyRobotsAndSurviveASigkill) {
   rig.startPublishing();
 
   // Steady state: 1.5 s after every robot has a map.
-  ASSERT_TRUE(waitUntil(
-      [&] {
-        return rig.log().writers(Clock::now() - 1h, Clock::now()).size() ==
-               static_cast<std::size_t>(kRobots);
-      },
-      20s))
-      << rig.logs();
+  ASSERT_TRUE(rig.waitForEveryRobotServed()) << rig.logs();
   std::this_thread::sleep_for(1s);  // measuring time: ownership settles after the first maps
   const auto steady_from = Clock::now();
   std::this_thread::sleep_for(1500ms);
@@ -425,17 +435,9 @@ TEST(Fleet, ThreeNodesShareThirtyRobotsAndSurviveASigkill) {
 TEST(FleetLong, AFourthNodeTakesAboutAQuarterOfTheRobots) {
   FleetRig rig(231);
   const std::vector<std::string> three = {"sngnn2d-a", "sngnn2d-b", "sngnn2d-c"};
-  for (const auto& n : three) rig.startNode(n);
-  for (const auto& n : three) ASSERT_TRUE(rig.node(n).waitForOutput("ready on domain"));
-  ASSERT_TRUE(rig.scenes().waitForMatch() && rig.status().waitForMatch()) << rig.logs();
-  ASSERT_TRUE(rig.waitForMembers(three, 3)) << rig.logs();
+  ASSERT_TRUE(rig.startFleet(three)) << rig.logs();
   rig.startPublishing();
-  ASSERT_TRUE(waitUntil(
-      [&] {
-        return rig.log().writers(Clock::now() - 1h, Clock::now()).size() ==
-               static_cast<std::size_t>(kRobots);
-      },
-      20s));
+  ASSERT_TRUE(rig.waitForEveryRobotServed()) << rig.logs();
   std::this_thread::sleep_for(1500ms);
   const auto before = rig.latestStatus();
 
@@ -473,17 +475,9 @@ TEST(FleetLong, AFourthNodeTakesAboutAQuarterOfTheRobots) {
 TEST(FleetLong, SigstopTakeoverAndHandBack) {
   FleetRig rig(231);  // as the join test: ctest runs the two one after the other (RESOURCE_LOCK)
   const std::vector<std::string> nodes = {"sngnn2d-a", "sngnn2d-b", "sngnn2d-c"};
-  for (const auto& n : nodes) rig.startNode(n);
-  for (const auto& n : nodes) ASSERT_TRUE(rig.node(n).waitForOutput("ready on domain"));
-  ASSERT_TRUE(rig.scenes().waitForMatch() && rig.status().waitForMatch()) << rig.logs();
-  ASSERT_TRUE(rig.waitForMembers(nodes, 3)) << rig.logs();
+  ASSERT_TRUE(rig.startFleet(nodes)) << rig.logs();
   rig.startPublishing();
-  ASSERT_TRUE(waitUntil(
-      [&] {
-        return rig.log().writers(Clock::now() - 1h, Clock::now()).size() ==
-               static_cast<std::size_t>(kRobots);
-      },
-      20s));
+  ASSERT_TRUE(rig.waitForEveryRobotServed()) << rig.logs();
   std::this_thread::sleep_for(1500ms);
   const auto stopped = Clock::now();
   rig.node("sngnn2d-b").signal(SIGSTOP);

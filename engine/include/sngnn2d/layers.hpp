@@ -62,9 +62,11 @@ struct DeconvLayer {
 /// of kernel^2 x out_channels values per input pixel, column (ky * kernel + kx) * Cout + co) into
 /// `out` ((out side)^2 x out_channels, row-major pixels, already holding the bias), where input
 /// pixel (iy, ix) reaches output (iy * stride - padding + ky, ix * stride - padding + kx).
-template <typename T>
+/// kChannels > 0: the channel count known at compile time (out_channels is then ignored).
+template <typename T, int kChannels = 0>
 void col2imAdd(const T* cols, int size, int kernel, int stride, int padding, int out_channels,
                T* out) {
+  if constexpr (kChannels > 0) out_channels = kChannels;  // a constant: the compiler unrolls
   const int osize = (size - 1) * stride - 2 * padding + kernel;
   const std::size_t window = static_cast<std::size_t>(kernel) * kernel * out_channels;
   for (int iy = 0; iy < size; ++iy) {
