@@ -294,6 +294,33 @@ class FleetRig {
     }
     return {duplicates, maps};
   }
+  // What a ROS 2 subscriber of rt/robot<i>/costmap saw with a stamp in [from, to] (system clock;
+  // a map's stamp is its scene's send time, one scene per 100 ms): the longest time [s] between
+  // stamps (and to the bounds), and the maps whose stamp an earlier map had (duplicates).
+  std::pair<double, int> ros2GapAndDuplicates(int i, std::chrono::system_clock::time_point from,
+                                              std::chrono::system_clock::time_point to) const {
+    const auto ns = [](auto t) {
+      return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+    };
+    std::vector<std::int64_t> stamps;
+    for (const auto& m : grids_.at(static_cast<std::size_t>(i))->samples()) {
+      const std::int64_t t =
+          std::int64_t{m.header().stamp().sec()} * 1'000'000'000 + m.header().stamp().nanosec();
+      if (t >= ns(from) && t <= ns(to)) stamps.push_back(t);
+    }
+    std::sort(stamps.begin(), stamps.end());
+    const int duplicates = static_cast<int>(
+        stamps.size() - static_cast<std::size_t>(std::distance(
+                            stamps.begin(), std::unique(stamps.begin(), stamps.end()))));
+    stamps.erase(std::unique(stamps.begin(), stamps.end()), stamps.end());
+    std::int64_t last = ns(from), gap = 0;
+    for (const std::int64_t t : stamps) {
+      gap = std::max(gap, t - last);
+      last = t;
+    }
+    gap = std::max(gap, ns(to) - last);
+    return {static_cast<double>(gap) * 1e-9, duplicates};
+  }
   MapLog& log() { return log_; }
   comp::CostMapClient& maps() { return *maps_; }
   SceneWriter& scenes() { return scenes_; }
@@ -385,37 +412,49 @@ TEST(Fleet, ThreeNodesShareThirtyRobotsAndSurviveASigkill) {
     EXPECT_EQ(s.fleet_members(), 3u) << n;
   }
 
-  // SIGKILL sngnn2d-b.
-  const std::string victim = "sngnn2d-b";
+  // SIGKILL the primary of robot0, which is also ROS 2 namespace robot0: the takeover as a ROS 2
+  // subscriber sees it too.
+  const std::string victim = comp::assignRobot(robotId(0), nodes).primary;
   std::set<std::string> victims;
   for (const auto& r : robotIds()) {
     if (comp::assignRobot(r, nodes).primary == victim) victims.insert(r);
   }
+  std::vector<std::string> survivors;
+  for (const auto& n : nodes) {
+    if (n != victim) survivors.push_back(n);
+  }
   const auto killed = Clock::now();
+  const auto killed_wall = std::chrono::system_clock::now();
   rig.node(victim).signal(SIGKILL);
   EXPECT_EQ(rig.node(victim).wait(), -2);
-  const std::vector<std::string> survivors = {"sngnn2d-a", "sngnn2d-c"};
   const bool left = rig.waitForMembers(survivors, 2, 10s);
   const auto left_at = Clock::now();
   std::this_thread::sleep_until(std::max(left_at, killed + 3s) + 1s);
   const auto end = Clock::now();
-  EXPECT_TRUE(left) << "the survivors never saw sngnn2d-b leave\n" << rig.logs();
-  std::printf("sngnn2d-b left the survivors' view %.3f s after SIGKILL\n",
+  // Maps of scenes sent until 0.5 s ago: the last ones may still be in flight.
+  const auto end_wall = std::chrono::system_clock::now() - 500ms;
+  EXPECT_TRUE(left) << "the survivors never saw " << victim << " leave\n" << rig.logs();
+  std::printf("%s left the survivors' view %.3f s after SIGKILL\n", victim.c_str(),
               seconds(left_at - killed));
+  const auto [ros2_gap, ros2_duplicates] = rig.ros2GapAndDuplicates(0, killed_wall - 1s, end_wall);
+  std::printf("SIGKILL: rt/robot0/costmap longest gap %.3f s, %d duplicates\n", ros2_gap,
+              ros2_duplicates);
+  EXPECT_LE(ros2_gap, 1.5) << "a ROS 2 subscriber of the killed node's robot waited too long";
+  EXPECT_EQ(ros2_duplicates, 0);
 
   double worst_victim = 0, worst_other = 0;
   for (const auto& r : robotIds()) {
     const double gap = rig.log().longestGap(r, killed - 1s, end);
     if (victims.count(r)) {
       worst_victim = std::max(worst_victim, gap);
-      EXPECT_LE(gap, 1.5) << r << " (sngnn2d-b's) had no map for " << gap << " s";
+      EXPECT_LE(gap, 1.5) << r << " (" << victim << "'s) had no map for " << gap << " s";
     } else {
       worst_other = std::max(worst_other, gap);
-      EXPECT_LE(gap, 0.6) << r << " (not sngnn2d-b's) had no map for " << gap << " s";
+      EXPECT_LE(gap, 0.6) << r << " (not " << victim << "'s) had no map for " << gap << " s";
     }
   }
-  std::printf("SIGKILL: longest gap %.3f s for sngnn2d-b's %zu robots, %.3f s for the others\n",
-              worst_victim, victims.size(), worst_other);
+  std::printf("SIGKILL: longest gap %.3f s for %s's %zu robots, %.3f s for the others\n",
+              worst_victim, victim.c_str(), victims.size(), worst_other);
   // After the takeover each robot is again served by one writer: the new primary's.
   expectOnePrimaryWriterPerRobot(rig.log(), end - 1s, end, survivors);
   const auto after = rig.latestStatus();
