@@ -15,6 +15,11 @@ if(TARGET bench_component)
   # Benchmark-only QoS variants (SNGNN2D_BENCH_QOS), never installed.
   target_compile_definitions(bench_component PRIVATE
     SNGNN2D_BENCH_QOS_XML="${CMAKE_CURRENT_SOURCE_DIR}/bench_qos.xml")
+  # Load of one node (issue 16 item 4): many robots or ROS 2 namespaces, a rate sweep.
+  add_executable(bench_load bench_load.cpp)
+  target_link_libraries(bench_load PRIVATE sngnn2d::component sngnn2d_build_flags)
+  target_compile_definitions(bench_load PRIVATE SNGNN2D_NODE_EXE="$<TARGET_FILE:sngnn2d_node>")
+  add_dependencies(bench_load sngnn2d_node)
 endif()
 
 # Each benchmark runs once in a short smoke mode in the test suite, so that none can rot unnoticed
@@ -31,6 +36,13 @@ if(SNGNN2D_BUILD_TESTS)
     set_tests_properties(bench_component_smoke PROPERTIES
       ENVIRONMENT "SNGNN2D_BENCH_SECONDS=0.2"
       LABELS "bench_smoke;dds"
+      FIXTURES_REQUIRED sngnn2d_dds)
+    # bench_load --smoke: 4 robots, then 2 ROS 2 namespaces, 0.3 s each, a node process per case
+    # on domain 129 (the benchmark's domains are 120..129).
+    add_test(NAME bench_load_smoke COMMAND bench_load --smoke --domain 129)
+    set_tests_properties(bench_load_smoke PROPERTIES
+      LABELS "bench_smoke;dds"
+      TIMEOUT 120
       FIXTURES_REQUIRED sngnn2d_dds)
   endif()
 endif()
