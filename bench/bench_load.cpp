@@ -3,7 +3,8 @@
 // 10 ms. Prints figures; checks nothing (a benchmark, not a test).
 //
 //   bench_load [--mode native|ros2|both] [--robots 100] [--namespaces 20] [--rates 10,15,20,30]
-//              [--seconds 5] [--threads 2] [--domain 120] [--burst] [--smoke]
+//              [--ros2-rates 10,20,30,50]
+//              [--seconds 5] [--threads 2] [--senders 1] [--domain 120] [--burst] [--smoke]
 //   SNGNN2D_NODE=/path/to/sngnn2d_node  (default: the node of this build tree)
 //
 // native: `robots` robots on the keyed topics (KeyedScene_ on sngnn2d/scene, KeyedCostMap_ on
@@ -13,11 +14,12 @@
 // ros2:   `namespaces` ROS 2 namespaces (Scene_ on rt/<ns>/scene with ROS 2's sensor-data QoS,
 //         OccupancyGrid_ on rt/<ns>/costmap, reliable as ROS 2's default), one writer and one
 //         reader per namespace; the node's native input and output are off.
-// Each rate of --rates is one case with a fresh node (domain `domain`, cases one after another;
-// domains 120..129 are this benchmark's). Each robot sends one scene every 1/rate s; the robots'
-// phases are spread evenly over the period (independent robots), or all at once with --burst.
-// Before each case one warm-up scene per robot is answered and the node's Status_ counters are
-// read once they are stable; the figures are the differences to the final, stable counters.
+// Each rate of --rates (native, per robot) and --ros2-rates (per namespace) is one case with a
+// fresh node (domain `domain`, cases one after another; domains 120..129 are this benchmark's).
+// Each robot sends one scene every 1/rate s; the robots' phases are spread evenly over the period
+// (independent robots), or all at once with --burst. Before each case one warm-up scene per robot
+// is answered and the node's Status_ counters are read once they are stable; the figures are the
+// differences to the final, stable counters.
 //
 // Per case: scenes sent (and how late the sending thread was), maps received, scene-to-map
 // latency (the scene's stamp, taken just before its write, to the map's arrival here: the wall
@@ -78,9 +80,11 @@ struct Options {
   std::string mode = "both";  ///< native, ros2 or both
   int robots = 100;
   int namespaces = 20;
-  std::vector<double> rates = {10, 15, 20, 30};
+  std::vector<double> rates = {10, 15, 20, 30};       ///< native, per robot [Hz]
+  std::vector<double> ros2_rates = {10, 20, 30, 50};  ///< ros2, per namespace [Hz]
   double seconds = 5.0;
   int threads = 2;
+  int senders = 1;  ///< threads of this process writing scenes
   int domain = 120;
   bool burst = false;
   bool smoke = false;
@@ -113,10 +117,14 @@ std::optional<Options> parseOptions(int argc, char** argv) {
       o.namespaces = std::stoi(value());
     } else if (a == "--rates") {
       o.rates = parseRates(value());
+    } else if (a == "--ros2-rates") {
+      o.ros2_rates = parseRates(value());
     } else if (a == "--seconds") {
       o.seconds = std::stod(value());
     } else if (a == "--threads") {
       o.threads = std::stoi(value());
+    } else if (a == "--senders") {
+      o.senders = std::stoi(value());
     } else if (a == "--domain") {
       o.domain = std::stoi(value());
     } else if (a == "--burst") {
@@ -135,11 +143,11 @@ std::optional<Options> parseOptions(int argc, char** argv) {
   if (o.smoke) {
     o.robots = 4;
     o.namespaces = 2;
-    o.rates = {10};
+    o.rates = o.ros2_rates = {10};
     o.seconds = 0.3;
   }
   if (o.robots < 1 || o.robots > 999 || o.namespaces < 1 || o.namespaces > 999 || o.rates.empty() ||
-      o.seconds <= 0 || o.domain < 0 || o.domain > 232) {
+      o.ros2_rates.empty() || o.seconds <= 0 || o.domain < 0 || o.domain > 232) {
     std::cerr << "bench_load: robots and namespaces 1..999, rates > 0, seconds > 0, domain "
                  "0..232\n";
     return std::nullopt;
@@ -316,14 +324,31 @@ std::optional<comp::msg::Status_> stableStatus(const StatusListener& status, std
 class Ledger {
  public:
   void measureFrom(std::int64_t stamp_ns) { from_ns_ = stamp_ns; }
-  void add(std::int64_t stamp_ns, std::int64_t arrival_ns) {
+  /// `published_us`: the map's publication minus the scene's stamp, as the node reports it (the
+  /// native map's timing.scene_age_us), negative when the map does not say.
+  void add(std::int64_t stamp_ns, std::int64_t arrival_ns, double published_us = -1.0) {
     if (stamp_ns < from_ns_) return;  // a warm-up scene's map
     std::lock_guard lock(mutex_);
     latency_us_.push_back(static_cast<double>(arrival_ns - stamp_ns) * 1e-3);
+    if (published_us >= 0) published_us_.push_back(published_us);
+    if (last_arrival_ns_ > 0) {
+      max_gap_us_ =
+          std::max(max_gap_us_, static_cast<double>(arrival_ns - last_arrival_ns_) * 1e-3);
+    }
+    last_arrival_ns_ = arrival_ns;
   }
   std::vector<double> latencies() const {
     std::lock_guard lock(mutex_);
     return latency_us_;
+  }
+  std::vector<double> published() const {
+    std::lock_guard lock(mutex_);
+    return published_us_;
+  }
+  /// Longest time between two consecutive measured maps' arrivals [us].
+  double maxGapUs() const {
+    std::lock_guard lock(mutex_);
+    return max_gap_us_;
   }
   std::size_t size() const {
     std::lock_guard lock(mutex_);
@@ -336,7 +361,9 @@ class Ledger {
   std::atomic<std::int64_t> from_ns_{INT64_MAX};  ///< nothing is measured before measureFrom
   std::atomic<std::size_t> all_{0};
   mutable std::mutex mutex_;
-  std::vector<double> latency_us_;
+  std::vector<double> latency_us_, published_us_;
+  std::int64_t last_arrival_ns_ = 0;
+  double max_gap_us_ = 0;
 };
 
 /// One ROS 2 namespace's OccupancyGrid_ reader.
@@ -391,7 +418,8 @@ class NativeDriver : public Driver {
     client_ = std::make_unique<comp::CostMapClient>(
         participant, co, [&ledger](const comp::CostMapReply& r) {
           ledger.countAny();
-          ledger.add(stampNs(r.message->header().stamp()), wallNs());
+          ledger.add(stampNs(r.message->header().stamp()), wallNs(),
+                     r.message->timing().scene_age_us());
         });
     for (int u = 0; u < robots; ++u) {
       comp::msg::KeyedScene_ m;
@@ -487,7 +515,8 @@ struct Result {
   std::int64_t sent = 0, write_refused = 0;
   double send_late_p99_ms = 0, send_late_max_ms = 0, sent_for_s = 0;
   std::size_t maps = 0;
-  std::vector<double> latency_us;
+  std::vector<double> latency_us, published_us;
+  double max_gap_ms = 0;
   Counters delta;
   double node_cpu = 0, self_cpu = 0;  ///< CPU seconds per second of load
   double node_p99_us = 0, engine_p50_us = 0;
@@ -570,23 +599,37 @@ Result runCase(const Options& o, bool ros2, int units, double rate) {
   const std::int64_t measure_from = wallNs();
   ledger.measureFrom(measure_from);
   const auto t0 = Clock::now() + 10ms;
-  std::vector<double> late_ms;
-  late_ms.reserve(static_cast<std::size_t>(ticks * units));
-  for (int k = 0; k < ticks; ++k) {
-    ++seq;
-    for (int u = 0; u < units; ++u) {
-      const double phase = o.burst ? 0.0 : static_cast<double>(u) / units;
-      const auto at = t0 + std::chrono::duration_cast<Clock::duration>(period * (k + phase));
-      std::this_thread::sleep_until(at);
-      late_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - at).count());
-      try {
-        driver->send(u, seq);
-        ++res.sent;
-      } catch (const comp::DdsError&) {
-        ++res.write_refused;
+  // Sender thread t sends the scenes of units t, t + senders, ... on their own schedules.
+  const int senders = std::min(o.senders, units);
+  std::vector<std::vector<double>> late(static_cast<std::size_t>(senders));
+  std::atomic<std::int64_t> sent{0}, refused{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < senders; ++t) {
+    threads.emplace_back([&, t] {
+      std::vector<double>& late_ms = late[static_cast<std::size_t>(t)];
+      late_ms.reserve(static_cast<std::size_t>(ticks * units / senders + ticks));
+      for (int k = 0; k < ticks; ++k) {
+        const auto tick_seq = seq + 1 + static_cast<std::uint32_t>(k);
+        for (int u = t; u < units; u += senders) {
+          const double phase = o.burst ? 0.0 : static_cast<double>(u) / units;
+          const auto at = t0 + std::chrono::duration_cast<Clock::duration>(period * (k + phase));
+          std::this_thread::sleep_until(at);
+          late_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - at).count());
+          try {
+            driver->send(u, tick_seq);
+            ++sent;
+          } catch (const comp::DdsError&) {
+            ++refused;
+          }
+        }
       }
-    }
+    });
   }
+  for (auto& th : threads) th.join();
+  res.sent = sent;
+  res.write_refused = refused;
+  std::vector<double> late_ms;
+  for (const auto& l : late) late_ms.insert(late_ms.end(), l.begin(), l.end());
   const std::int64_t last_write = wallNs();
   res.sent_for_s = std::chrono::duration<double>(Clock::now() - t0).count();
   // Drain: the maps of the last scenes, then stable counters.
@@ -602,6 +645,8 @@ Result runCase(const Options& o, bool ros2, int units, double rate) {
   res.node_p99_us = final_status->latency_p99_us();
   res.engine_p50_us = final_status->inference_p50_us();
   res.latency_us = ledger.latencies();
+  res.published_us = ledger.published();
+  res.max_gap_ms = ledger.maxGapUs() / 1000;
   res.maps = res.latency_us.size();
   res.send_late_p99_ms = quantile(late_ms, 0.99);
   res.send_late_max_ms = late_ms.empty() ? 0.0 : *std::max_element(late_ms.begin(), late_ms.end());
@@ -629,8 +674,20 @@ bool report(bool ros2, int units, double rate, const Result& r) {
       "%.2f ms)\n",
       static_cast<long long>(r.sent), r.sent_for_s, r.sent / r.sent_for_s,
       static_cast<long long>(r.write_refused), r.send_late_p99_ms, r.send_late_max_ms);
-  std::printf("  maps received %zu; scene-to-map p50 %.2f ms, p99 %.2f ms, max %.2f ms\n", r.maps,
-              p50, p99, mx);
+  const auto over10 =
+      std::count_if(r.latency_us.begin(), r.latency_us.end(), [](double v) { return v > 10000.0; });
+  std::printf(
+      "  maps received %zu; scene-to-map p50 %.2f ms, p90 %.2f ms, p99 %.2f ms, max %.2f "
+      "ms; over 10 ms: %.2f %%\n",
+      r.maps, p50, quantile(r.latency_us, 0.9) / 1000, p99, mx,
+      r.maps ? 100.0 * static_cast<double>(over10) / static_cast<double>(r.maps) : 0.0);
+  if (!r.published_us.empty()) {
+    std::printf(
+        "  of which scene stamp -> the node's publication (the map's scene_age_us) p50 "
+        "%.2f ms, p99 %.2f ms\n",
+        quantile(r.published_us, 0.5) / 1000, quantile(r.published_us, 0.99) / 1000);
+  }
+  std::printf("  longest gap between two maps' arrivals here: %.1f ms\n", r.max_gap_ms);
   std::printf(
       "  node: received %lld = published %lld + stale %lld + expired %lld + rejected %lld "
       "+ write_failed %lld%s\n",
@@ -687,7 +744,7 @@ int main(int argc, char** argv) {
     if ((ros2 && o.mode == "native") || (!ros2 && o.mode == "ros2")) continue;
     const int units = ros2 ? o.namespaces : o.robots;
     std::optional<double> best;
-    for (const double rate : o.rates) {
+    for (const double rate : ros2 ? o.ros2_rates : o.rates) {
       Result r;
       try {
         r = runCase(o, ros2, units, rate);
