@@ -517,6 +517,8 @@ struct Result {
   std::size_t maps = 0;
   std::vector<double> latency_us, published_us;
   double max_gap_ms = 0;
+  double probe_late_p99_ms = 0, probe_late_max_ms = 0;  ///< the 1 ms sleeper's lateness
+  std::int64_t probe_over10 = 0;                        ///< its wake-ups over 10 ms late
   Counters delta;
   double node_cpu = 0, self_cpu = 0;  ///< CPU seconds per second of load
   double node_p99_us = 0, engine_p50_us = 0;
@@ -625,7 +627,28 @@ Result runCase(const Options& o, bool ros2, int units, double rate) {
       }
     });
   }
+  // A probe beside the load: a thread that only sleeps 1 ms at a time. How late it wakes is the
+  // machine's own scheduling delay, which no process on it can beat.
+  std::atomic<bool> probing{true};
+  std::vector<double> probe_late;
+  std::thread probe([&] {
+    auto next = Clock::now();
+    while (probing) {
+      next += 1ms;
+      std::this_thread::sleep_until(next);
+      const auto now = Clock::now();
+      probe_late.push_back(std::chrono::duration<double, std::milli>(now - next).count());
+      if (now - next > 1ms) next = now;
+    }
+  });
   for (auto& th : threads) th.join();
+  probing = false;
+  probe.join();
+  res.probe_late_p99_ms = quantile(probe_late, 0.99);
+  res.probe_late_max_ms =
+      probe_late.empty() ? 0.0 : *std::max_element(probe_late.begin(), probe_late.end());
+  res.probe_over10 =
+      std::count_if(probe_late.begin(), probe_late.end(), [](double v) { return v > 10.0; });
   res.sent = sent;
   res.write_refused = refused;
   std::vector<double> late_ms;
@@ -687,7 +710,11 @@ bool report(bool ros2, int units, double rate, const Result& r) {
         "%.2f ms, p99 %.2f ms\n",
         quantile(r.published_us, 0.5) / 1000, quantile(r.published_us, 0.99) / 1000);
   }
-  std::printf("  longest gap between two maps' arrivals here: %.1f ms\n", r.max_gap_ms);
+  std::printf(
+      "  longest gap between two maps' arrivals here: %.1f ms; a thread sleeping 1 ms at a "
+      "time woke late by p99 %.2f ms, max %.1f ms, over 10 ms %lld times\n",
+      r.max_gap_ms, r.probe_late_p99_ms, r.probe_late_max_ms,
+      static_cast<long long>(r.probe_over10));
   std::printf(
       "  node: received %lld = published %lld + stale %lld + expired %lld + rejected %lld "
       "+ write_failed %lld%s\n",
