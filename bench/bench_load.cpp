@@ -711,9 +711,10 @@ bool report(bool ros2, int units, double rate, const Result& r) {
         quantile(r.published_us, 0.5) / 1000, quantile(r.published_us, 0.99) / 1000);
   }
   std::printf(
-      "  longest gap between two maps' arrivals here: %.1f ms; a thread sleeping 1 ms at a "
-      "time woke late by p99 %.2f ms, max %.1f ms, over 10 ms %lld times\n",
-      r.max_gap_ms, r.probe_late_p99_ms, r.probe_late_max_ms,
+      "  longest gap between two maps' arrivals here: %.1f ms (%.2f ms apart on schedule); a "
+      "thread sleeping 1 ms at a time woke late by p99 %.2f ms, max %.1f ms, over 10 ms %lld "
+      "times\n",
+      r.max_gap_ms, 1000.0 / (units * rate), r.probe_late_p99_ms, r.probe_late_max_ms,
       static_cast<long long>(r.probe_over10));
   std::printf(
       "  node: received %lld = published %lld + stale %lld + expired %lld + rejected %lld "
