@@ -26,7 +26,11 @@
 // clock of one host) p50 / p99 / max, the node's Status_ counters (received, published, stale,
 // expired, rejected, write_failed; samples lost or missing before the node's code, and rejected
 // by a resource limit), the CPU time of the node and of this process per second, and whether the
-// rate is sustained: p99 <= 10 ms and every scene answered by a map that arrived here.
+// rate is sustained: p99 <= 10 ms and every scene answered by a map that arrived here. Native maps
+// also split the latency at the node's publication (their timing.scene_age_us). Beside the load a
+// thread that only sleeps 1 ms at a time measures the machine's own scheduling stalls. --senders
+// N: N threads write the scenes (robot r by thread r mod N), for when one thread cannot keep up.
+// Exit status 0 when every case ran (whatever the figures), 4 when one could not be run.
 //
 // The model is random (initRandomModel, the default architecture): the cost does not depend on
 // the weights. --smoke: 4 robots and 2 namespaces at 10 Hz for 0.3 s (the test suite's run; its
