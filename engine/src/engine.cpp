@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <mutex>
+#include <stdexcept>
 
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/graph.hpp"
@@ -26,6 +27,12 @@ struct Workspace {
   std::vector<float> image0, image1;  // intermediate deconvolution outputs
   std::vector<Scene> predicted;       // rollout: the predicted scenes
   std::vector<MapF> maps;             // rollout: their maps
+  // inferBatch: the chunk's graphs, their activation pointers, the stacked grid image.
+  std::vector<Graph> graphs;
+  std::vector<const Graph*> graph_ptrs;
+  std::vector<const float*> h_in;
+  std::vector<float*> h_out;
+  std::vector<float> grid_image;
 };
 
 }  // namespace
@@ -128,6 +135,70 @@ struct Engine::Impl {
     }
   }
 
+  // forward2d for several graphs of the builder's grid at once (inferBatch): every layer's
+  // lattice and every transposed convolution as one product over the graphs.
+  void forward2dBatch(std::size_t count, Workspace& ws, MapF* maps) const {
+    std::size_t total = 0;
+    for (std::size_t s = 0; s < count; ++s)
+      total += static_cast<std::size_t>(ws.graphs[s].num_nodes);
+    const std::size_t need = total * static_cast<std::size_t>(max_width);
+    if (ws.a.size() < need) ws.a.resize(need);
+    if (ws.b.size() < need) ws.b.resize(need);
+    ws.graph_ptrs.resize(count);
+    ws.h_in.resize(count);
+    ws.h_out.resize(count);
+    for (std::size_t s = 0; s < count; ++s) {
+      ws.graph_ptrs[s] = &ws.graphs[s];
+      ws.h_in[s] = ws.graphs[s].features.data();
+    }
+    float* next = ws.a.data();
+    float* other = ws.b.data();
+    int width = 0;
+    for (const RgcnLayer& layer : layers) {
+      std::size_t offset = 0;
+      for (std::size_t s = 0; s < count; ++s) {
+        ws.h_out[s] = next + offset * static_cast<std::size_t>(layer.out);
+        offset += static_cast<std::size_t>(ws.graphs[s].num_nodes);
+      }
+      rgcnForwardBatch(ws.graph_ptrs, layer, ws.h_in, ws.h_out, ws.scratch);
+      for (std::size_t s = 0; s < count; ++s) ws.h_in[s] = ws.h_out[s];
+      width = layer.out;
+      std::swap(next, other);
+    }
+    // Grid nodes come first in row-major (i, j): their rows are each scene's HWC image; the
+    // images are stacked so that the first transposed convolution is one product.
+    int size = model.header.grid_n;
+    const std::size_t grid_floats = static_cast<std::size_t>(size) * size * width;
+    if (ws.grid_image.size() < count * grid_floats) ws.grid_image.resize(count * grid_floats);
+    for (std::size_t s = 0; s < count; ++s) {
+      std::copy(ws.h_in[s], ws.h_in[s] + grid_floats, ws.grid_image.data() + s * grid_floats);
+    }
+    const float* image = ws.grid_image.data();
+    for (std::size_t d = 0; d < deconvs.size(); ++d) {
+      const DeconvLayer& layer = deconvs[d];
+      const int osize = layer.outputSize(size);
+      const std::size_t floats = static_cast<std::size_t>(osize) * osize * layer.out_channels;
+      float* buf_data = nullptr;
+      if (d + 1 == deconvs.size()) {  // the last one writes the maps (1 channel, checked)
+        for (std::size_t s = 0; s < count; ++s) {
+          if (maps[s].rows() != kMapSize || maps[s].cols() != kMapSize) {
+            maps[s].resize(kMapSize, kMapSize);
+          }
+          ws.h_out[s] = maps[s].data();
+        }
+      } else {  // intermediate images alternate between two buffers, never the source's
+        std::vector<float>& buf = d % 2 == 0 ? ws.image0 : ws.image1;
+        if (buf.size() < count * floats) buf.resize(count * floats);
+        buf_data = buf.data();
+        for (std::size_t s = 0; s < count; ++s) ws.h_out[s] = buf_data + s * floats;
+      }
+      deconvForwardBatch(layer, size, static_cast<int>(count), image,
+                         std::span<float* const>(ws.h_out.data(), count), ws.cols);
+      image = buf_data;
+      size = osize;
+    }
+  }
+
   // A graph of another schema than the model's (a static graph for a dynamic model, or the
   // reverse) would be read with the wrong row width: refused.
   void checkSchema(const Graph& g, const char* where) const {
@@ -193,6 +264,10 @@ Engine::Engine(Model model, EngineOptions options) {
   } catch (const ConfigError& e) {
     throw ConfigError(std::string("Engine: ") + e.what());
   }
+  if (options.batch_chunk < 1) {
+    throw ConfigError("Engine: options.batch_chunk = " + std::to_string(options.batch_chunk) +
+                      ", must be >= 1");
+  }
   if (options.rollout) {
     try {
       options.rollout->validate();
@@ -244,6 +319,47 @@ void Engine::infer(const Scene& scene, MapF& out, InferTiming* timing) const {
 MapF Engine::infer(const Scene& scene) const {
   MapF out(kMapSize, kMapSize);
   infer(scene, out);
+  return out;
+}
+
+void Engine::inferBatch(std::span<const Scene> scenes, std::span<MapF> out) const {
+  const Impl& im = *impl_;
+  if (im.model.header.kind != ModelKind::Map2D) {
+    throw ConfigError("Engine::inferBatch: model '" + im.model.header.name +
+                      "' is a 1d model; use score()");
+  }
+  if (out.size() != scenes.size()) {
+    throw std::invalid_argument("Engine::inferBatch: " + std::to_string(scenes.size()) +
+                                " scenes but " + std::to_string(out.size()) + " maps");
+  }
+  for (std::size_t s = 0; s < scenes.size(); ++s) {
+    try {
+      validateScene(scenes[s], im.options.limits);
+    } catch (const InvalidSceneError& e) {
+      throw InvalidSceneError("Engine::inferBatch: scene " + std::to_string(s) + " of " +
+                              std::to_string(scenes.size()) + ": " + e.what());
+    }
+  }
+  if (scenes.empty()) return;
+  const Impl::Lease ws(*impl_);
+  if (im.options.rollout) {
+    for (std::size_t s = 0; s < scenes.size(); ++s) im.rollout(scenes[s], *ws, out[s], nullptr);
+    return;
+  }
+  const auto chunk = static_cast<std::size_t>(im.options.batch_chunk);
+  if (ws->graphs.size() < std::min(chunk, scenes.size())) {
+    ws->graphs.resize(std::min(chunk, scenes.size()));
+  }
+  for (std::size_t first = 0; first < scenes.size(); first += chunk) {
+    const std::size_t count = std::min(chunk, scenes.size() - first);
+    for (std::size_t s = 0; s < count; ++s) im.builder.build(scenes[first + s], ws->graphs[s]);
+    im.forward2dBatch(count, *ws, out.data() + first);
+  }
+}
+
+std::vector<MapF> Engine::inferBatch(std::span<const Scene> scenes) const {
+  std::vector<MapF> out(scenes.size(), MapF(kMapSize, kMapSize));
+  inferBatch(scenes, out);
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -274,48 +275,56 @@ __attribute__((target("avx2,fma"))) int winogradOutputAvx2(const float* const (&
 // The grid lattice by Winograd F(2x2, 3x3) (Lavin and Gray 2016): the n x n grid (n even) in
 // 2 x 2 output tiles, each from a 4 x 4 input patch (zero outside the grid); per tile and channel
 // V = B^T d B, then 16 products M_e = V_e U_e (tiles x in times in x out), then Y = A^T M A.
-// `out` gets the grid rows (n * n x outw); `work` is scratch.
-void latticeWinograd(const float* h, int n, int in, int outw, const std::vector<float>& u,
-                     float* out, std::vector<float>& work) {
+// `count` grids at once (a batch of scenes, Engine::inferBatch): grid g is read from hs[g] and its
+// rows (n * n x outw) are written to outs[g]; their tiles are stacked, so the 16 products are of
+// (count * tiles) x in x out. Each product row depends on its own tile only (gemm.hpp's kernels
+// compute every row of C alike), so a grid's result does not depend on `count`. `work` is scratch.
+void latticeWinograd(const float* const* hs, float* const* outs, int count, int n, int in, int outw,
+                     const std::vector<float>& u, std::vector<float>& work) {
   const int t = n / 2;  // tiles per side
-  const std::size_t tiles = static_cast<std::size_t>(t) * t;
+  const std::size_t grid_tiles = static_cast<std::size_t>(t) * t;
+  const std::size_t tiles = grid_tiles * count;
   const std::size_t vsize = 16 * tiles * in, msize = 16 * tiles * outw;
   if (work.size() < vsize + msize + in) work.resize(vsize + msize + in);
   float* v = work.data();
   float* m = v + vsize;
   float* zero = m + msize;
   std::fill(zero, zero + in, 0.0f);
-  const auto pixel = [&](int r, int c) -> const float* {
-    return r < 0 || r >= n || c < 0 || c >= n ? zero
-                                              : h + (static_cast<std::size_t>(r) * n + c) * in;
-  };
-  for (int ti = 0; ti < t; ++ti) {
-    for (int tj = 0; tj < t; ++tj) {
-      const std::size_t tile = static_cast<std::size_t>(ti) * t + tj;
-      const float* d[4][4];
-      for (int r = 0; r < 4; ++r) {
-        for (int c = 0; c < 4; ++c) d[r][c] = pixel(2 * ti - 1 + r, 2 * tj - 1 + c);
-      }
-      float* dst[16];
-      for (int e = 0; e < 16; ++e) dst[e] = v + (e * tiles + tile) * in;
-      int ch = 0;
-#ifdef SNGNN2D_HAVE_AVX2_EXP
-      if (useAvx2()) ch = winogradInputAvx2(d, dst, in);
-#endif
-      for (; ch < in; ++ch) {
-        float w[4][4];  // B^T d: rows combined
-        for (int c = 0; c < 4; ++c) {
-          const float d0 = d[0][c][ch], d1 = d[1][c][ch], d2 = d[2][c][ch], d3 = d[3][c][ch];
-          w[0][c] = d0 - d2;
-          w[1][c] = d1 + d2;
-          w[2][c] = d2 - d1;
-          w[3][c] = d1 - d3;
+  for (int gi = 0; gi < count; ++gi) {
+    const float* h = hs[gi];
+    const auto pixel = [&](int r, int c) -> const float* {
+      return r < 0 || r >= n || c < 0 || c >= n ? zero
+                                                : h + (static_cast<std::size_t>(r) * n + c) * in;
+    };
+    for (int ti = 0; ti < t; ++ti) {
+      for (int tj = 0; tj < t; ++tj) {
+        const std::size_t tile =
+            static_cast<std::size_t>(gi) * grid_tiles + static_cast<std::size_t>(ti) * t + tj;
+        const float* d[4][4];
+        for (int r = 0; r < 4; ++r) {
+          for (int c = 0; c < 4; ++c) d[r][c] = pixel(2 * ti - 1 + r, 2 * tj - 1 + c);
         }
-        for (int x = 0; x < 4; ++x) {  // (B^T d) B: columns combined
-          dst[x * 4 + 0][ch] = w[x][0] - w[x][2];
-          dst[x * 4 + 1][ch] = w[x][1] + w[x][2];
-          dst[x * 4 + 2][ch] = w[x][2] - w[x][1];
-          dst[x * 4 + 3][ch] = w[x][1] - w[x][3];
+        float* dst[16];
+        for (int e = 0; e < 16; ++e) dst[e] = v + (e * tiles + tile) * in;
+        int ch = 0;
+#ifdef SNGNN2D_HAVE_AVX2_EXP
+        if (useAvx2()) ch = winogradInputAvx2(d, dst, in);
+#endif
+        for (; ch < in; ++ch) {
+          float w[4][4];  // B^T d: rows combined
+          for (int c = 0; c < 4; ++c) {
+            const float d0 = d[0][c][ch], d1 = d[1][c][ch], d2 = d[2][c][ch], d3 = d[3][c][ch];
+            w[0][c] = d0 - d2;
+            w[1][c] = d1 + d2;
+            w[2][c] = d2 - d1;
+            w[3][c] = d1 - d3;
+          }
+          for (int x = 0; x < 4; ++x) {  // (B^T d) B: columns combined
+            dst[x * 4 + 0][ch] = w[x][0] - w[x][2];
+            dst[x * 4 + 1][ch] = w[x][1] + w[x][2];
+            dst[x * 4 + 2][ch] = w[x][2] - w[x][1];
+            dst[x * 4 + 3][ch] = w[x][1] - w[x][3];
+          }
         }
       }
     }
@@ -325,31 +334,35 @@ void latticeWinograd(const float* h, int n, int in, int outw, const std::vector<
     gemm(static_cast<int>(tiles), outw, in, v + e * tiles * in, in, u.data() + e * mat, outw,
          m + e * tiles * outw, outw);
   }
-  for (int ti = 0; ti < t; ++ti) {
-    for (int tj = 0; tj < t; ++tj) {
-      const std::size_t tile = static_cast<std::size_t>(ti) * t + tj;
-      const float* src[16];
-      for (int e = 0; e < 16; ++e) src[e] = m + (e * tiles + tile) * outw;
-      float* y00 = out + (static_cast<std::size_t>(2 * ti) * n + 2 * tj) * outw;
-      float* y01 = y00 + outw;
-      float* y10 = y00 + static_cast<std::size_t>(n) * outw;
-      float* y11 = y10 + outw;
-      int co = 0;
+  for (int gi = 0; gi < count; ++gi) {
+    float* const out = outs[gi];
+    for (int ti = 0; ti < t; ++ti) {
+      for (int tj = 0; tj < t; ++tj) {
+        const std::size_t tile =
+            static_cast<std::size_t>(gi) * grid_tiles + static_cast<std::size_t>(ti) * t + tj;
+        const float* src[16];
+        for (int e = 0; e < 16; ++e) src[e] = m + (e * tiles + tile) * outw;
+        float* y00 = out + (static_cast<std::size_t>(2 * ti) * n + 2 * tj) * outw;
+        float* y01 = y00 + outw;
+        float* y10 = y00 + static_cast<std::size_t>(n) * outw;
+        float* y11 = y10 + outw;
+        int co = 0;
 #ifdef SNGNN2D_HAVE_AVX2_EXP
-      if (useAvx2()) co = winogradOutputAvx2(src, y00, y01, y10, y11, outw);
+        if (useAvx2()) co = winogradOutputAvx2(src, y00, y01, y10, y11, outw);
 #endif
-      for (; co < outw; ++co) {
-        float s[2][4];  // A^T M: rows combined
-        for (int y = 0; y < 4; ++y) {
-          const float m0 = src[y][co], m1 = src[4 + y][co], m2 = src[8 + y][co],
-                      m3 = src[12 + y][co];
-          s[0][y] = m0 + m1 + m2;
-          s[1][y] = m1 - m2 - m3;
+        for (; co < outw; ++co) {
+          float s[2][4];  // A^T M: rows combined
+          for (int y = 0; y < 4; ++y) {
+            const float m0 = src[y][co], m1 = src[4 + y][co], m2 = src[8 + y][co],
+                        m3 = src[12 + y][co];
+            s[0][y] = m0 + m1 + m2;
+            s[1][y] = m1 - m2 - m3;
+          }
+          y00[co] = s[0][0] + s[0][1] + s[0][2];
+          y01[co] = s[0][1] - s[0][2] - s[0][3];
+          y10[co] = s[1][0] + s[1][1] + s[1][2];
+          y11[co] = s[1][1] - s[1][2] - s[1][3];
         }
-        y00[co] = s[0][0] + s[0][1] + s[0][2];
-        y01[co] = s[0][1] - s[0][2] - s[0][3];
-        y10[co] = s[1][0] + s[1][1] + s[1][2];
-        y11[co] = s[1][1] - s[1][2] - s[1][3];
       }
     }
   }
@@ -366,14 +379,75 @@ bool useWinograd() {
 
 }  // namespace
 
+namespace {
+
+// Whether the layer computes g's grid lattice as a convolution, and whether by Winograd.
+bool hasLattice(const Graph& g, const RgcnLayer& layer) {
+  return g.grid_n > 0 && layer.grid_stack.rows() == 9 * layer.in;
+}
+bool winogradLattice(const Graph& g, const RgcnLayer& layer) {
+  return hasLattice(g, layer) && g.grid_n % 2 == 0 && !layer.winograd.empty() && useWinograd();
+}
+
+// Everything of an R-GCN layer but the lattice (already in out's first grid_nodes rows): the
+// self-connection of the other nodes, the bias, the per-relation messages, the activation.
+void rgcnRest(const Graph& g, const RgcnLayer& layer, const float* hd, float* od, bool lattice,
+              std::vector<float>& scratch) {
+  const int in = layer.in, outw = layer.out;
+  const int grid_nodes = lattice ? g.grid_n * g.grid_n : 0;
+  ConstRowMap h(hd, g.num_nodes, in);
+  RowMap out(od, g.num_nodes, outw);
+  const int rest = g.num_nodes - grid_nodes;
+  if (rest > 0) {
+    gemm(rest, outw, in, h.data() + static_cast<std::size_t>(grid_nodes) * in, in,
+         layer.self.data(), outw, out.data() + static_cast<std::size_t>(grid_nodes) * outw, outw);
+  }
+  out.rowwise() += layer.bias;
+  for (int r = 0; r < static_cast<int>(layer.relation_weights.size()); ++r) {
+    if (lattice && r >= kFirstLatticeRelation) break;  // done by the caller
+    const RelationEdges& rel = g.relations[r];
+    const int d = static_cast<int>(rel.dst.size());
+    if (d == 0) continue;
+    const std::size_t need = static_cast<std::size_t>(d) * (in + outw);
+    if (scratch.size() < need) scratch.resize(need);
+    RowMap agg(scratch.data(), d, in);
+    RowMap msg(scratch.data() + static_cast<std::size_t>(d) * in, d, outw);
+    // Aggregate first (per-destination weighted sum of source rows), then one product per
+    // relation: d x in x out multiply-adds instead of edges x in x out.
+    for (int k = 0; k < d; ++k) {
+      const int e0 = rel.offsets[k], e1 = rel.offsets[k + 1];
+      float* dst = agg.data() + static_cast<std::size_t>(k) * in;
+      const float* src = h.data() + static_cast<std::size_t>(rel.src[e0]) * in;
+      const float w0 = rel.norm[e0];
+      for (int c = 0; c < in; ++c) dst[c] = w0 * src[c];
+      for (int e = e0 + 1; e < e1; ++e) {
+        const float* se = h.data() + static_cast<std::size_t>(rel.src[e]) * in;
+        const float w = rel.norm[e];
+        for (int c = 0; c < in; ++c) dst[c] += w * se[c];
+      }
+    }
+    gemm(d, outw, in, agg.data(), in, layer.relation_weights[r].data(), outw, msg.data(), outw);
+    for (int k = 0; k < d; ++k) {
+      float* o = out.data() + static_cast<std::size_t>(rel.dst[k]) * outw;
+      const float* m = msg.data() + static_cast<std::size_t>(k) * outw;
+      for (int c = 0; c < outw; ++c) o[c] += m[c];
+    }
+  }
+  applyActivation(layer.activation, out.data(), static_cast<std::size_t>(out.size()));
+}
+
+}  // namespace
+
 void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, RowMap out,
                  std::vector<float>& scratch) {
   const int in = layer.in, outw = layer.out;
   const int n = g.grid_n;
-  const bool lattice = n > 0 && layer.grid_stack.rows() == 9 * in;
+  const bool lattice = hasLattice(g, layer);
   const int grid_nodes = lattice ? n * n : 0;
-  if (lattice && n % 2 == 0 && !layer.winograd.empty() && useWinograd()) {
-    latticeWinograd(h.data(), n, in, outw, layer.winograd, out.data(), scratch);
+  if (winogradLattice(g, layer)) {
+    const float* hs[1] = {h.data()};
+    float* outs[1] = {out.data()};
+    latticeWinograd(hs, outs, 1, n, in, outw, layer.winograd, scratch);
   } else if (lattice) {
     // im2col: row (i, j) holds the node's own features and its 8 neighbours' (zero outside).
     const std::size_t need = static_cast<std::size_t>(grid_nodes) * 9 * in;
@@ -407,44 +481,65 @@ void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, R
     gemm(grid_nodes, outw, 9 * in, cols.data(), 9 * in, layer.grid_stack.data(), outw, out.data(),
          outw);
   }
-  const int rest = g.num_nodes - grid_nodes;
-  if (rest > 0) {
-    gemm(rest, outw, in, h.data() + static_cast<std::size_t>(grid_nodes) * in, in,
-         layer.self.data(), outw, out.data() + static_cast<std::size_t>(grid_nodes) * outw, outw);
+  rgcnRest(g, layer, h.data(), out.data(), lattice, scratch);
+}
+
+void rgcnForwardBatch(std::span<const Graph* const> graphs, const RgcnLayer& layer,
+                      std::span<const float* const> h, std::span<float* const> out,
+                      std::vector<float>& scratch) {
+  if (h.size() != graphs.size() || out.size() != graphs.size()) {
+    throw std::invalid_argument("rgcnForwardBatch: " + std::to_string(graphs.size()) + " graphs, " +
+                                std::to_string(h.size()) + " inputs, " +
+                                std::to_string(out.size()) + " outputs");
   }
-  out.rowwise() += layer.bias;
-  for (int r = 0; r < static_cast<int>(layer.relation_weights.size()); ++r) {
-    if (lattice && r >= kFirstLatticeRelation) break;  // done above
-    const RelationEdges& rel = g.relations[r];
-    const int d = static_cast<int>(rel.dst.size());
-    if (d == 0) continue;
-    const std::size_t need = static_cast<std::size_t>(d) * (in + outw);
-    if (scratch.size() < need) scratch.resize(need);
-    RowMap agg(scratch.data(), d, in);
-    RowMap msg(scratch.data() + static_cast<std::size_t>(d) * in, d, outw);
-    // Aggregate first (per-destination weighted sum of source rows), then one product per
-    // relation: d x in x out multiply-adds instead of edges x in x out.
-    for (int k = 0; k < d; ++k) {
-      const int e0 = rel.offsets[k], e1 = rel.offsets[k + 1];
-      float* dst = agg.data() + static_cast<std::size_t>(k) * in;
-      const float* src = h.data() + static_cast<std::size_t>(rel.src[e0]) * in;
-      const float w0 = rel.norm[e0];
-      for (int c = 0; c < in; ++c) dst[c] = w0 * src[c];
-      for (int e = e0 + 1; e < e1; ++e) {
-        const float* se = h.data() + static_cast<std::size_t>(rel.src[e]) * in;
-        const float w = rel.norm[e];
-        for (int c = 0; c < in; ++c) dst[c] += w * se[c];
-      }
+  // The graphs whose lattice goes through Winograd with the first one's grid: one stacked pass.
+  // Any other graph (another grid, odd side, no lattice) takes the single-graph path.
+  std::size_t stacked = 0;
+  const int n = graphs.empty() ? 0 : graphs[0]->grid_n;
+  for (const Graph* g : graphs) {
+    if (g->grid_n == n && winogradLattice(*g, layer)) ++stacked;
+  }
+  if (stacked == graphs.size() && stacked > 0) {
+    latticeWinograd(h.data(), out.data(), static_cast<int>(stacked), n, layer.in, layer.out,
+                    layer.winograd, scratch);
+    for (std::size_t s = 0; s < graphs.size(); ++s) {
+      rgcnRest(*graphs[s], layer, h[s], out[s], true, scratch);
     }
-    gemm(d, outw, in, agg.data(), in, layer.relation_weights[r].data(), outw, msg.data(), outw);
-    for (int k = 0; k < d; ++k) {
-      float* o = out.data() + static_cast<std::size_t>(rel.dst[k]) * outw;
-      const float* m = msg.data() + static_cast<std::size_t>(k) * outw;
-      for (int c = 0; c < outw; ++c) o[c] += m[c];
-    }
+    return;
+  }
+  for (std::size_t s = 0; s < graphs.size(); ++s) {
+    const Graph& g = *graphs[s];
+    rgcnForward(g, layer, ConstRowMap(h[s], g.num_nodes, layer.in),
+                RowMap(out[s], g.num_nodes, layer.out), scratch);
+  }
+}
+
+namespace {
+
+// Bias, col2im and activation of one transposed convolution's image from its product `cols`.
+void deconvFinish(const DeconvLayer& layer, int size, const float* cols, RowMap out) {
+  const int k = layer.kernel, co_n = layer.out_channels;
+  out.rowwise() = layer.bias;
+  // The channel counts models use get a loop of known length (vectorised, no loop overhead per
+  // tap): the generic one was 17 % of a forward pass (issue 16). Same sums in the same order.
+  switch (co_n) {
+    case 1:
+      col2imAdd<float, 1>(cols, size, k, layer.stride, layer.padding, 1, out.data());
+      break;
+    case 8:
+      col2imAdd<float, 8>(cols, size, k, layer.stride, layer.padding, 8, out.data());
+      break;
+    case 16:
+      col2imAdd<float, 16>(cols, size, k, layer.stride, layer.padding, 16, out.data());
+      break;
+    default:
+      col2imAdd(cols, size, k, layer.stride, layer.padding, co_n, out.data());
+      break;
   }
   applyActivation(layer.activation, out.data(), static_cast<std::size_t>(out.size()));
 }
+
+}  // namespace
 
 void deconvForward(const DeconvLayer& layer, int size, const ConstRowMap& in, RowMap out,
                    std::vector<float>& cols) {
@@ -456,24 +551,29 @@ void deconvForward(const DeconvLayer& layer, int size, const ConstRowMap& in, Ro
   // Every input pixel's contribution to its k x k window.
   gemm(pixels, k * k * co_n, layer.in_channels, in.data(), layer.in_channels, layer.weight.data(),
        k * k * co_n, c.data(), k * k * co_n);
-  out.rowwise() = layer.bias;
-  // The channel counts models use get a loop of known length (vectorised, no loop overhead per
-  // tap): the generic one was 17 % of a forward pass (issue 16). Same sums in the same order.
-  switch (co_n) {
-    case 1:
-      col2imAdd<float, 1>(cols.data(), size, k, layer.stride, layer.padding, 1, out.data());
-      break;
-    case 8:
-      col2imAdd<float, 8>(cols.data(), size, k, layer.stride, layer.padding, 8, out.data());
-      break;
-    case 16:
-      col2imAdd<float, 16>(cols.data(), size, k, layer.stride, layer.padding, 16, out.data());
-      break;
-    default:
-      col2imAdd(cols.data(), size, k, layer.stride, layer.padding, co_n, out.data());
-      break;
+  deconvFinish(layer, size, cols.data(), out);
+}
+
+void deconvForwardBatch(const DeconvLayer& layer, int size, int count, const float* in,
+                        std::span<float* const> out, std::vector<float>& cols) {
+  if (count < 0 || out.size() != static_cast<std::size_t>(count)) {
+    throw std::invalid_argument("deconvForwardBatch: " + std::to_string(count) + " images, " +
+                                std::to_string(out.size()) + " outputs");
   }
-  applyActivation(layer.activation, out.data(), static_cast<std::size_t>(out.size()));
+  const int k = layer.kernel, co_n = layer.out_channels;
+  const int pixels = size * size;
+  const std::size_t window = static_cast<std::size_t>(k) * k * co_n;
+  const std::size_t need = static_cast<std::size_t>(pixels) * count * window;
+  if (cols.size() < need) cols.resize(need);
+  // All images' pixels in one product (each row of C is computed alike whatever m is).
+  gemm(pixels * count, static_cast<int>(window), layer.in_channels, in, layer.in_channels,
+       layer.weight.data(), static_cast<int>(window), cols.data(), static_cast<int>(window));
+  const int osize = layer.outputSize(size);
+  for (int s = 0; s < count; ++s) {
+    deconvFinish(
+        layer, size, cols.data() + static_cast<std::size_t>(s) * pixels * window,
+        RowMap(out[static_cast<std::size_t>(s)], static_cast<Eigen::Index>(osize) * osize, co_n));
+  }
 }
 
 }  // namespace sngnn2d

@@ -10,3 +10,4 @@ sngnn2d_add_test(test_interactions SOURCES test_interactions.cpp LIBS sngnn2d::e
 sngnn2d_add_test(test_graph_schema SOURCES test_graph_schema.cpp
   LIBS sngnn2d::engine nlohmann_json::nlohmann_json)
 sngnn2d_add_test(test_rollout SOURCES test_rollout.cpp LIBS sngnn2d::engine)
+sngnn2d_add_test(test_batch SOURCES test_batch.cpp LIBS sngnn2d::engine)

@@ -16,7 +16,9 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "sngnn2d/graph.hpp"
 #include "sngnn2d/model.hpp"
@@ -51,13 +53,19 @@ struct EngineOptions {
   /// moves costs one pass and gives the plain map bit for bit. Needs a 2d model of the static
   /// graph schema (a velocity-aware model already accounts for motion).
   std::optional<PredictionOptions> rollout;
+  /// inferBatch() runs at most this many scenes in one pass (one product per lattice transform
+  /// element and per transposed convolution over them); larger batches go in chunks of this
+  /// size. Must be >= 1; 1 runs the scenes one by one. The default is measured in
+  /// docs/performance.md ("Batched forward"): larger passes leave the caches and get slower.
+  int batch_chunk = 2;
 };
 
 class Engine {
  public:
   /// Takes ownership of a loaded model. Logs a warning when the model says it is untrained.
-  /// @throws ConfigError when the model's architecture cannot be run by this engine, or when
-  ///         options.rollout is set and unusable or the model is not a static-schema 2d model.
+  /// @throws ConfigError when the model's architecture cannot be run by this engine, when
+  ///         options.rollout is set and unusable or the model is not a static-schema 2d model, or
+  ///         when options.batch_chunk < 1.
   explicit Engine(Model model, EngineOptions options = {});
   ~Engine();
   Engine(const Engine&) = delete;
@@ -73,6 +81,23 @@ class Engine {
 
   /// Convenience overload returning a new map.
   MapF infer(const Scene& scene) const;
+
+  /// Runs a 2D model on several scenes in one call (several robots' scenes waiting at once):
+  /// out[s] is the map infer(scenes[s], out[s]) would give, bit for bit (test_batch checks it).
+  /// The grid lattice's 16 Winograd products and the transposed convolutions' products are done
+  /// for up to EngineOptions::batch_chunk scenes at a time as one larger product; the entity
+  /// relations stay per scene. With EngineOptions::rollout the scenes are run one by one as infer()
+  /// does. Thread-safe like infer(); each out[s] is resized only if it has another size. Every
+  /// scene is validated before any is run: when one fails, the whole call throws and no map is
+  /// touched.
+  /// @throws InvalidSceneError "Engine::inferBatch: scene <s> of <count>: " followed by the
+  ///         message infer() gives for that scene (the first bad one).
+  /// @throws std::invalid_argument when out.size() != scenes.size().
+  /// @throws ConfigError when the model is a 1D model.
+  void inferBatch(std::span<const Scene> scenes, std::span<MapF> out) const;
+
+  /// Convenience overload returning new maps, one per scene. @throws as above.
+  std::vector<MapF> inferBatch(std::span<const Scene> scenes) const;
 
   /// Runs a 1D model: the acceptability in [0, 1] of the robot standing at the origin.
   /// @throws InvalidSceneError, ConfigError as infer().

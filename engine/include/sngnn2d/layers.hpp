@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <span>
 #include <vector>
 
 #include "sngnn2d/graph.hpp"
@@ -105,5 +106,24 @@ void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, R
 /// `cols` is scratch ((size^2) x (k^2 Cout)), reused across calls.
 void deconvForward(const DeconvLayer& layer, int size, const ConstRowMap& in, RowMap out,
                    std::vector<float>& cols);
+
+/// rgcnForward for several graphs at once (Engine::inferBatch): graph s reads its
+/// graphs[s]->num_nodes x layer.in activations from h[s] and writes num_nodes x layer.out floats
+/// to out[s] (each out[s] must not overlap any h). When every graph's lattice goes by Winograd
+/// on the same grid, their tiles are stacked into 16 products of (graphs x (n/2)^2) x in x out;
+/// the entity relations stay per graph. Otherwise each graph goes through rgcnForward. Either
+/// way each graph's result is bit for bit rgcnForward's (each GEMM row is computed alike
+/// whatever the row count). @throws std::invalid_argument when the three spans' sizes differ.
+void rgcnForwardBatch(std::span<const Graph* const> graphs, const RgcnLayer& layer,
+                      std::span<const float* const> h, std::span<float* const> out,
+                      std::vector<float>& scratch);
+
+/// deconvForward for `count` images of the same size at once: `in` holds them one after the
+/// other ((count * size^2) x Cin), image s is written to out[s] ((out_size^2) x Cout). One
+/// product of (count * size^2) x Cin by Cin x (k^2 Cout); bias, col2im and activation per image,
+/// so each image is bit for bit deconvForward's. `cols` grows to count * size^2 * k^2 * Cout.
+/// @throws std::invalid_argument when out.size() != count.
+void deconvForwardBatch(const DeconvLayer& layer, int size, int count, const float* in,
+                        std::span<float* const> out, std::vector<float>& cols);
 
 }  // namespace sngnn2d

@@ -1,0 +1,206 @@
+// Engine::inferBatch (issue 16 item 2): several scenes' maps in one call must be the maps of
+// one-by-one infer() calls, for batches of 1 to 16 scenes of different sizes, with the shipped
+// static and velocity-aware models, a random model, the paper schema (no lattice fast path) and
+// the rollout baseline; a bad scene makes the whole call throw and touches no map.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sngnn2d/engine.hpp"
+#include "sngnn2d/errors.hpp"
+#include "sngnn2d/gemm.hpp"
+
+namespace sngnn2d {
+namespace {
+
+const std::filesystem::path kModels = std::filesystem::path(SNGNN2D_SOURCE_DIR) / "models";
+
+// Scene k of a seeded family: 0 to 15 humans (walking for the velocity-aware model), 0 to 5
+// objects, interactions among them, with or without walls.
+Scene randomScene(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> pos(-3.8, 3.8), ang(-M_PI, M_PI), vel(-1.2, 1.2);
+  Scene s;
+  const int humans = static_cast<int>(rng() % 16);
+  const int objects = static_cast<int>(rng() % 6);
+  for (int k = 0; k < humans; ++k) {
+    s.humans.push_back({k + 1, pos(rng), pos(rng), ang(rng), vel(rng), vel(rng)});
+  }
+  for (int k = 0; k < objects; ++k) s.objects.push_back({100 + k, pos(rng), pos(rng), ang(rng)});
+  for (int k = 0; k + 1 < humans; k += 2) {
+    if (rng() % 2 == 0) s.interactions.push_back({k + 1, k + 2});
+  }
+  for (int k = 0; k < humans && k < objects; ++k) {
+    if (rng() % 3 == 0) s.interactions.push_back({k + 1, 100 + k});
+  }
+  if (rng() % 4 != 0)
+    s.room = {{-3.0, -4.5}, {4.0, -4.5}, {4.0, 1.0}, {2.0, 1.0}, {2.0, 4.5}, {-3.0, 4.5}};
+  return s;
+}
+
+std::vector<Scene> scenes(std::size_t count, unsigned seed) {
+  std::vector<Scene> out;
+  for (std::size_t k = 0; k < count; ++k)
+    out.push_back(randomScene(seed + static_cast<unsigned>(k)));
+  // The extremes are always in a batch of more than two: an empty scene and 15 humans.
+  if (count > 2) {
+    out[0] = Scene{};
+    out[1].humans.clear();
+    for (int k = 0; k < 15; ++k)
+      out[1].humans.push_back({k + 1, -3.0 + 0.4 * k, 0.3 * k - 2.0, 0.2 * k});
+  }
+  return out;
+}
+
+// Largest |a - b| over two maps.
+double maxDiff(const MapF& a, const MapF& b) {
+  return static_cast<double>((a - b).cwiseAbs().maxCoeff());
+}
+
+// Every batch size of the brief (and one past a chunk) against one-by-one calls. The AVX2 GEMM
+// computes each row of C alike whatever the row count, so there the maps are bit for bit equal;
+// the generic (Eigen) kernel is only held to 1e-6.
+void expectBatchEqualsSingle(const Engine& engine, unsigned seed) {
+  const bool exact = activeGemmKernel() == GemmKernel::Avx2Fma;
+  for (std::size_t count : {1u, 2u, 5u, 9u, 16u}) {
+    const std::vector<Scene> batch = scenes(count, seed + 100 * static_cast<unsigned>(count));
+    const std::vector<MapF> maps = engine.inferBatch(batch);
+    ASSERT_EQ(maps.size(), count);
+    for (std::size_t s = 0; s < count; ++s) {
+      const MapF one = engine.infer(batch[s]);
+      ASSERT_EQ(maps[s].rows(), kMapSize);
+      ASSERT_EQ(maps[s].cols(), kMapSize);
+      const double d = maxDiff(maps[s], one);
+      if (exact) {
+        EXPECT_EQ(d, 0.0) << "batch of " << count << ", chunk " << engine.options().batch_chunk
+                          << ", scene " << s << " (" << batch[s].humans.size() << " humans)";
+      } else {
+        EXPECT_LE(d, 1e-6) << "batch of " << count << ", scene " << s;
+      }
+    }
+  }
+}
+
+// The default chunk and others: one by one, an odd one, and the whole batch in one pass.
+void expectBatchEqualsSingle(const Model& model, unsigned seed) {
+  for (int chunk : {EngineOptions{}.batch_chunk, 1, 3, 16}) {
+    EngineOptions options;
+    options.batch_chunk = chunk;
+    expectBatchEqualsSingle(Engine(model, options), seed);
+  }
+}
+
+TEST(InferBatch, ShippedStaticModelEqualsOneByOne) {
+  const auto path = kModels / "sngnn2d.model";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no model at " << path;
+  expectBatchEqualsSingle(loadModel(path), 1);
+}
+
+TEST(InferBatch, ShippedDynamicModelEqualsOneByOne) {
+  const auto path = kModels / "sngnn2d-dynamic.model";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no model at " << path;
+  expectBatchEqualsSingle(loadModel(path), 2);
+}
+
+TEST(InferBatch, RandomModelEqualsOneByOne) {
+  expectBatchEqualsSingle(initRandomModel(ArchitectureOptions{}, 7), 3);
+}
+
+// The paper schema's layers have no lattice fast path: the batch goes graph by graph.
+TEST(InferBatch, PaperSchemaEqualsOneByOne) {
+  ArchitectureOptions arch;
+  arch.schema = GraphSchema::Paper;
+  expectBatchEqualsSingle(initRandomModel(arch, 8), 4);
+}
+
+TEST(InferBatch, RolloutEqualsOneByOne) {
+  const auto path = kModels / "sngnn2d.model";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no model at " << path;
+  EngineOptions options;
+  options.rollout = PredictionOptions{};
+  const Engine engine(loadModel(path), options);
+  const std::vector<Scene> batch = scenes(5, 5);
+  const std::vector<MapF> maps = engine.inferBatch(batch);
+  for (std::size_t s = 0; s < batch.size(); ++s)
+    EXPECT_EQ(maxDiff(maps[s], engine.infer(batch[s])), 0.0);
+}
+
+TEST(InferBatch, ReusedMapsOfAnotherSizeAreResized) {
+  const Engine engine(initRandomModel(ArchitectureOptions{}, 9));
+  const std::vector<Scene> batch = scenes(3, 6);
+  std::vector<MapF> maps(3);
+  maps[1] = MapF::Constant(kMapSize, kMapSize, -1.0f);
+  engine.inferBatch(batch, maps);
+  engine.inferBatch(batch, maps);  // a warm workspace gives the same
+  for (std::size_t s = 0; s < batch.size(); ++s)
+    EXPECT_LE(maxDiff(maps[s], engine.infer(batch[s])), 1e-6);
+}
+
+TEST(InferBatch, EmptyBatchIsFine) {
+  const Engine engine(initRandomModel(ArchitectureOptions{}, 9));
+  EXPECT_TRUE(engine.inferBatch(std::span<const Scene>{}).empty());
+}
+
+// One bad scene: the call throws InvalidSceneError naming the scene's index and carrying
+// infer()'s own message, and no map of the batch is written.
+TEST(InferBatch, ABadSceneThrowsForTheBatchAndTouchesNoMap) {
+  const Engine engine(initRandomModel(ArchitectureOptions{}, 10));
+  std::vector<Scene> batch = scenes(5, 11);
+  batch[3].humans.push_back({77, std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0});
+  std::string single;
+  try {
+    engine.infer(batch[3]);
+  } catch (const InvalidSceneError& e) {
+    single = e.what();
+  }
+  ASSERT_FALSE(single.empty()) << "infer() accepted the bad scene";
+  std::vector<MapF> maps(5, MapF::Constant(kMapSize, kMapSize, 0.25f));
+  try {
+    engine.inferBatch(batch, maps);
+    FAIL() << "inferBatch accepted a batch with a bad scene";
+  } catch (const InvalidSceneError& e) {
+    EXPECT_EQ(std::string(e.what()), "Engine::inferBatch: scene 3 of 5: " + single);
+  }
+  for (const MapF& m : maps) EXPECT_EQ((m.array() != 0.25f).count(), 0);
+  // The engine is still usable afterwards (the workspace went back to the pool).
+  batch[3] = Scene{};
+  engine.inferBatch(batch, maps);
+  EXPECT_LE(maxDiff(maps[3], engine.infer(Scene{})), 1e-6);
+}
+
+TEST(InferBatch, MismatchedSpansOneDimensionalModelsAndNoChunkAreRefused) {
+  const Engine engine(initRandomModel(ArchitectureOptions{}, 12));
+  const std::vector<Scene> batch = scenes(2, 13);
+  std::vector<MapF> maps(3);
+  EXPECT_THROW(engine.inferBatch(batch, maps), std::invalid_argument);
+  ArchitectureOptions arch;
+  arch.kind = ModelKind::Score1D;
+  const Engine one_d(initRandomModel(arch, 14));
+  EXPECT_THROW(one_d.inferBatch(batch), ConfigError);
+  EngineOptions zero;
+  zero.batch_chunk = 0;
+  EXPECT_THROW(Engine(initRandomModel(ArchitectureOptions{}, 16), zero), ConfigError);
+}
+
+// Two threads batching on one engine at once each get their own workspace.
+TEST(InferBatch, ConcurrentBatchesOnOneEngine) {
+  const Engine engine(initRandomModel(ArchitectureOptions{}, 15));
+  const std::vector<Scene> a = scenes(6, 20), b = scenes(7, 40);
+  std::vector<MapF> ma, mb;
+  std::thread t([&] {
+    for (int r = 0; r < 5; ++r) ma = engine.inferBatch(a);
+  });
+  for (int r = 0; r < 5; ++r) mb = engine.inferBatch(b);
+  t.join();
+  for (std::size_t s = 0; s < a.size(); ++s) EXPECT_LE(maxDiff(ma[s], engine.infer(a[s])), 1e-6);
+  for (std::size_t s = 0; s < b.size(); ++s) EXPECT_LE(maxDiff(mb[s], engine.infer(b[s])), 1e-6);
+}
+
+}  // namespace
+}  // namespace sngnn2d
