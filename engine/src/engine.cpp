@@ -44,6 +44,7 @@ struct Engine::Impl {
   std::vector<RgcnLayer> layers;
   std::vector<DeconvLayer> deconvs;
   int max_width = 0;
+  std::vector<float> first_lattice;  // layer 0's lattice part of the builder's grid, or empty
 
   std::mutex pool_mutex;
   std::vector<std::unique_ptr<Workspace>> pool;
@@ -61,6 +62,20 @@ struct Engine::Impl {
     }
     max_width = *std::max_element(h.gnn_widths.begin(), h.gnn_widths.end());
     for (const DeconvSpec& d : h.deconvs) max_width = std::max(max_width, d.out_channels);
+    // The grid's features are the same in every graph of the builder, so the first layer's
+    // lattice part is too: inferBatch computes it once here instead of once per scene.
+    if (h.kind == ModelKind::Map2D && !layers.empty()) {
+      const Graph g = builder.build(Scene{});
+      const std::size_t grid_rows = static_cast<std::size_t>(g.grid_n) * g.grid_n;
+      std::vector<float> out(grid_rows * static_cast<std::size_t>(layers[0].out));
+      std::vector<float> scratch;
+      if (grid_rows > 0 &&
+          rgcnLattice(g, layers[0], ConstRowMap(g.features.data(), g.num_nodes, g.num_features),
+                      RowMap(out.data(), static_cast<Eigen::Index>(grid_rows), layers[0].out),
+                      scratch)) {
+        first_lattice = std::move(out);
+      }
+    }
   }
 
   // A workspace borrowed from the pool; it goes back when the lease ends, on every path
@@ -154,13 +169,15 @@ struct Engine::Impl {
     float* next = ws.a.data();
     float* other = ws.b.data();
     int width = 0;
-    for (const RgcnLayer& layer : layers) {
+    for (std::size_t l = 0; l < layers.size(); ++l) {
+      const RgcnLayer& layer = layers[l];
       std::size_t offset = 0;
       for (std::size_t s = 0; s < count; ++s) {
         ws.h_out[s] = next + offset * static_cast<std::size_t>(layer.out);
         offset += static_cast<std::size_t>(ws.graphs[s].num_nodes);
       }
-      rgcnForwardBatch(ws.graph_ptrs, layer, ws.h_in, ws.h_out, ws.scratch);
+      rgcnForwardBatch(ws.graph_ptrs, layer, ws.h_in, ws.h_out, ws.scratch,
+                       l == 0 && !first_lattice.empty() ? first_lattice.data() : nullptr);
       for (std::size_t s = 0; s < count; ++s) ws.h_in[s] = ws.h_out[s];
       width = layer.out;
       std::swap(next, other);

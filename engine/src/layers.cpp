@@ -438,7 +438,7 @@ void rgcnRest(const Graph& g, const RgcnLayer& layer, const float* hd, float* od
 
 }  // namespace
 
-void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, RowMap out,
+bool rgcnLattice(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, RowMap out,
                  std::vector<float>& scratch) {
   const int in = layer.in, outw = layer.out;
   const int n = g.grid_n;
@@ -481,12 +481,18 @@ void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, R
     gemm(grid_nodes, outw, 9 * in, cols.data(), 9 * in, layer.grid_stack.data(), outw, out.data(),
          outw);
   }
+  return lattice;
+}
+
+void rgcnForward(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, RowMap out,
+                 std::vector<float>& scratch) {
+  const bool lattice = rgcnLattice(g, layer, h, out, scratch);
   rgcnRest(g, layer, h.data(), out.data(), lattice, scratch);
 }
 
 void rgcnForwardBatch(std::span<const Graph* const> graphs, const RgcnLayer& layer,
                       std::span<const float* const> h, std::span<float* const> out,
-                      std::vector<float>& scratch) {
+                      std::vector<float>& scratch, const float* shared_lattice) {
   if (h.size() != graphs.size() || out.size() != graphs.size()) {
     throw std::invalid_argument("rgcnForwardBatch: " + std::to_string(graphs.size()) + " graphs, " +
                                 std::to_string(h.size()) + " inputs, " +
@@ -498,6 +504,18 @@ void rgcnForwardBatch(std::span<const Graph* const> graphs, const RgcnLayer& lay
   const int n = graphs.empty() ? 0 : graphs[0]->grid_n;
   for (const Graph* g : graphs) {
     if (g->grid_n == n && winogradLattice(*g, layer)) ++stacked;
+  }
+  if (shared_lattice != nullptr && !graphs.empty()) {
+    bool all = true;
+    for (const Graph* g : graphs) all = all && g->grid_n == n && hasLattice(*g, layer);
+    if (all) {
+      const std::size_t floats = static_cast<std::size_t>(n) * n * layer.out;
+      for (std::size_t s = 0; s < graphs.size(); ++s) {
+        std::copy(shared_lattice, shared_lattice + floats, out[s]);
+        rgcnRest(*graphs[s], layer, h[s], out[s], true, scratch);
+      }
+      return;
+    }
   }
   if (stacked == graphs.size() && stacked > 0) {
     latticeWinograd(h.data(), out.data(), static_cast<int>(stacked), n, layer.in, layer.out,

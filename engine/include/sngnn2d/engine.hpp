@@ -83,13 +83,15 @@ class Engine {
   MapF infer(const Scene& scene) const;
 
   /// Runs a 2D model on several scenes in one call (several robots' scenes waiting at once):
-  /// out[s] is the map infer(scenes[s], out[s]) would give, bit for bit (test_batch checks it).
+  /// out[s] is the map infer(scenes[s], out[s]) would give: bit for bit with the AVX2 GEMM,
+  /// within 1e-6 with SNGNN2D_GEMM=generic (test_batch checks both).
   /// The grid lattice's 16 Winograd products and the transposed convolutions' products are done
   /// for up to EngineOptions::batch_chunk scenes at a time as one larger product; the entity
-  /// relations stay per scene. With EngineOptions::rollout the scenes are run one by one as infer()
-  /// does. Thread-safe like infer(); each out[s] is resized only if it has another size. Every
-  /// scene is validated before any is run: when one fails, the whole call throws and no map is
-  /// touched.
+  /// relations stay per scene. The first layer's lattice part, the same for every scene (the
+  /// grid's features do not depend on the scene), is computed once when the engine is made. With
+  /// EngineOptions::rollout the scenes are run one by one as infer() does. Thread-safe like
+  /// infer(); each out[s] is resized only if it has another size. Every scene is validated before
+  /// any is run: when one fails, the whole call throws and no map is touched.
   /// @throws InvalidSceneError "Engine::inferBatch: scene <s> of <count>: " followed by the
   ///         message infer() gives for that scene (the first bad one).
   /// @throws std::invalid_argument when out.size() != scenes.size().

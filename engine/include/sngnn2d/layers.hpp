@@ -114,9 +114,20 @@ void deconvForward(const DeconvLayer& layer, int size, const ConstRowMap& in, Ro
 /// the entity relations stay per graph. Otherwise each graph goes through rgcnForward. Either
 /// way each graph's result is bit for bit rgcnForward's (each GEMM row is computed alike
 /// whatever the row count). @throws std::invalid_argument when the three spans' sizes differ.
+/// shared_lattice: when not null, every graph's grid rows of h are the same features (layer 0 on
+/// graphs of one GraphBuilder: the grid's features do not depend on the scene) and this is their
+/// lattice part as rgcnLattice computed it (n^2 x layer.out floats); it is copied instead of
+/// computed again, which gives the same floats.
 void rgcnForwardBatch(std::span<const Graph* const> graphs, const RgcnLayer& layer,
                       std::span<const float* const> h, std::span<float* const> out,
-                      std::vector<float>& scratch);
+                      std::vector<float>& scratch, const float* shared_lattice = nullptr);
+
+/// The grid-lattice part of rgcnForward alone: writes out's first grid_n^2 rows (the grid nodes'
+/// self-connection plus their 8 neighbours' messages, no bias, no activation) as rgcnForward
+/// computes them, and returns true; returns false and writes nothing when the layer has no
+/// lattice fast path for g. `out` needs grid_n^2 rows (num_nodes rows are fine).
+bool rgcnLattice(const Graph& g, const RgcnLayer& layer, const ConstRowMap& h, RowMap out,
+                 std::vector<float>& scratch);
 
 /// deconvForward for `count` images of the same size at once: `in` holds them one after the
 /// other ((count * size^2) x Cin), image s is written to out[s] ((out_size^2) x Cout). One
