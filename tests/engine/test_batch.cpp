@@ -4,9 +4,12 @@
 // the rollout baseline; a bad scene makes the whole call throw and touches no map.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <new>
 #include <random>
 #include <string>
 #include <thread>
@@ -15,6 +18,39 @@
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/gemm.hpp"
+
+// Counts heap allocations made while `g_counting` is set (as test_engine.cpp does), not under
+// AddressSanitizer, which must own operator new.
+#if defined(__SANITIZE_ADDRESS__)
+#define SNGNN2D_COUNT_ALLOCATIONS 0
+#else
+#define SNGNN2D_COUNT_ALLOCATIONS 1
+#endif
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+#if SNGNN2D_COUNT_ALLOCATIONS
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+// g++ 12 sees the replaced operator new inlined into std::allocator and flags free() here.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
 
 namespace sngnn2d {
 namespace {
@@ -140,6 +176,23 @@ TEST(InferBatch, ReusedMapsOfAnotherSizeAreResized) {
   engine.inferBatch(batch, maps);  // a warm workspace gives the same
   for (std::size_t s = 0; s < batch.size(); ++s)
     EXPECT_LE(maxDiff(maps[s], engine.infer(batch[s])), 1e-6);
+}
+
+// Once the workspace has grown to the batch, a call into maps of the right size allocates
+// nothing (the promise infer() makes, for a node calling it at a high rate).
+TEST(InferBatch, SteadyStateBatchDoesNotAllocate) {
+  if (!SNGNN2D_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocations are not counted under ASan";
+  EngineOptions options;
+  options.batch_chunk = 4;
+  const Engine engine(initRandomModel(ArchitectureOptions{}, 17), options);
+  const std::vector<Scene> batch = scenes(9, 30);
+  std::vector<MapF> maps(batch.size(), MapF(kMapSize, kMapSize));
+  for (int k = 0; k < 3; ++k) engine.inferBatch(batch, maps);  // warm the workspace
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 0; k < 5; ++k) engine.inferBatch(batch, maps);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
 }
 
 TEST(InferBatch, EmptyBatchIsFine) {
