@@ -18,6 +18,7 @@
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/gemm.hpp"
+#include "sngnn2d/layers.hpp"
 
 // Counts heap allocations made while `g_counting` is set (as test_engine.cpp does), not under
 // AddressSanitizer, which must own operator new.
@@ -253,6 +254,91 @@ TEST(InferBatch, ConcurrentBatchesOnOneEngine) {
   t.join();
   for (std::size_t s = 0; s < a.size(); ++s) EXPECT_LE(maxDiff(ma[s], engine.infer(a[s])), 1e-6);
   for (std::size_t s = 0; s < b.size(); ++s) EXPECT_LE(maxDiff(mb[s], engine.infer(b[s])), 1e-6);
+}
+
+// The kernels under inferBatch, graph by graph against rgcnForward: an even grid (stacked
+// Winograd, and the shared first-layer lattice) and an odd one (per-graph fallback).
+TEST(RgcnForwardBatch, EqualsRgcnForwardPerGraph) {
+  const Model m = initRandomModel(ArchitectureOptions{}, 21);
+  for (int grid_n : {18, 5}) {
+    GraphGeometry geo;
+    geo.grid_n = grid_n;
+    const GraphBuilder builder(geo);
+    std::vector<Graph> graphs;
+    for (unsigned k = 0; k < 3; ++k) graphs.push_back(builder.build(randomScene(50 + k)));
+    const RgcnLayer layer = RgcnLayer::fromModel(m, 0, Activation::Elu);
+    std::vector<RowMatrixXf> single, batched;
+    std::vector<const Graph*> gp;
+    std::vector<const float*> hp;
+    std::vector<float*> op;
+    std::vector<float> scratch;
+    for (const Graph& g : graphs) {
+      single.emplace_back(g.num_nodes, layer.out);
+      rgcnForward(g, layer, ConstRowMap(g.features.data(), g.num_nodes, g.num_features),
+                  RowMap(single.back().data(), g.num_nodes, layer.out), scratch);
+      batched.emplace_back(g.num_nodes, layer.out);
+    }
+    for (std::size_t s = 0; s < graphs.size(); ++s) {
+      gp.push_back(&graphs[s]);
+      hp.push_back(graphs[s].features.data());
+      op.push_back(batched[s].data());
+    }
+    // The first layer's lattice of the builder's grid, as the engine keeps it.
+    const Graph empty = builder.build(Scene{});
+    RowMatrixXf lattice(empty.num_nodes, layer.out);
+    const bool has = rgcnLattice(
+        empty, layer, ConstRowMap(empty.features.data(), empty.num_nodes, empty.num_features),
+        RowMap(lattice.data(), empty.num_nodes, layer.out), scratch);
+    const float* with_shared = has ? lattice.data() : nullptr;
+    for (const float* shared : {static_cast<const float*>(nullptr), with_shared}) {
+      rgcnForwardBatch(gp, layer, hp, op, scratch, shared);
+      for (std::size_t s = 0; s < graphs.size(); ++s) {
+        const double d = static_cast<double>((batched[s] - single[s]).cwiseAbs().maxCoeff());
+        if (activeGemmKernel() == GemmKernel::Avx2Fma) {
+          EXPECT_EQ(d, 0.0) << "grid " << grid_n << ", graph " << s;
+        } else {
+          EXPECT_LE(d, 1e-6) << "grid " << grid_n << ", graph " << s;
+        }
+      }
+    }
+    hp.pop_back();
+    EXPECT_THROW(rgcnForwardBatch(gp, layer, hp, op, scratch), std::invalid_argument);
+  }
+}
+
+TEST(DeconvForwardBatch, EqualsDeconvForwardPerImage) {
+  const Model m = initRandomModel(ArchitectureOptions{}, 22);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int size = m.header.grid_n;
+  for (int d = 0; d < static_cast<int>(m.header.deconvs.size()); ++d) {
+    const DeconvLayer layer = DeconvLayer::fromModel(m, d);
+    const int count = 3, pixels = size * size, osize = layer.outputSize(size);
+    RowMatrixXf in(count * pixels, layer.in_channels);
+    for (Eigen::Index k = 0; k < in.size(); ++k) in.data()[k] = u(rng);
+    std::vector<RowMatrixXf> batched(count, RowMatrixXf(osize * osize, layer.out_channels));
+    std::vector<float*> op;
+    for (RowMatrixXf& b : batched) op.push_back(b.data());
+    std::vector<float> cols;
+    deconvForwardBatch(layer, size, count, in.data(), op, cols);
+    for (int s = 0; s < count; ++s) {
+      RowMatrixXf one(osize * osize, layer.out_channels);
+      deconvForward(
+          layer, size,
+          ConstRowMap(in.data() + static_cast<std::size_t>(s) * pixels * layer.in_channels, pixels,
+                      layer.in_channels),
+          RowMap(one.data(), one.rows(), one.cols()), cols);
+      const double diff = static_cast<double>((batched[s] - one).cwiseAbs().maxCoeff());
+      if (activeGemmKernel() == GemmKernel::Avx2Fma) {
+        EXPECT_EQ(diff, 0.0) << "deconv " << d << ", image " << s;
+      } else {
+        EXPECT_LE(diff, 1e-6) << "deconv " << d << ", image " << s;
+      }
+    }
+    EXPECT_THROW(deconvForwardBatch(layer, size, count + 1, in.data(), op, cols),
+                 std::invalid_argument);
+    size = osize;
+  }
 }
 
 }  // namespace
