@@ -61,11 +61,12 @@ for mode in "${modes[@]}"; do
       # The packaging and lint tests check files, not memory: the normal suite runs them once.
       # TrainAll runs scripts/train-all.sh (the shell around the same library calls that
       # TrainingPipeline makes under ASan here): 113 s under ASan, so it runs in the normal suite.
+      # Throughput only prints forward/backward rates (33 s under ASan, figures meaningless there).
       # Tests labelled `long` (docs/fleet.md) only with SNGNN2D_TEST_LONG=1.
       skip='install|package|lint|long'
       [ "${SNGNN2D_TEST_LONG:-0}" = 1 ] && skip='install|package|lint'
       (cd "$build" && ctest --output-on-failure -j"$jobs" --timeout 1200 \
-         -LE "^($skip)\$" -E '^TrainAll\.')
+         -LE "^($skip)\$" -E '^(TrainAll|Throughput)\.')
       ;;
     tsan)
       build="${SNGNN2D_TSAN_BUILD_DIR:-$root/build-tsan}"
