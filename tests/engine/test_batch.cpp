@@ -15,43 +15,11 @@
 #include <thread>
 #include <vector>
 
+#include "allocation_counter.hpp"  // replaces operator new: this file only
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/errors.hpp"
 #include "sngnn2d/gemm.hpp"
 #include "sngnn2d/layers.hpp"
-
-// Counts heap allocations made while `g_counting` is set (as test_engine.cpp does), not under
-// AddressSanitizer, which must own operator new.
-#if defined(__SANITIZE_ADDRESS__)
-#define SNGNN2D_COUNT_ALLOCATIONS 0
-#else
-#define SNGNN2D_COUNT_ALLOCATIONS 1
-#endif
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-#if SNGNN2D_COUNT_ALLOCATIONS
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-// g++ 12 sees the replaced operator new inlined into std::allocator and flags free() here.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
-#endif
 
 namespace sngnn2d {
 namespace {

@@ -5,35 +5,10 @@
 #include <new>
 #include <thread>
 
+#include "allocation_counter.hpp"  // replaces operator new: this file only
 #include "matrix_compare.hpp"
 #include "sngnn2d/engine.hpp"
 #include "sngnn2d/errors.hpp"
-
-// Counts heap allocations made while `g_counting` is set, to check the steady-state promise.
-// Not under AddressSanitizer (scripts/sanitize.sh): ASan must own operator new to check the heap,
-// so the count is left to the normal build.
-#if defined(__SANITIZE_ADDRESS__)
-#define SNGNN2D_COUNT_ALLOCATIONS 0
-#else
-#define SNGNN2D_COUNT_ALLOCATIONS 1
-#endif
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-#if SNGNN2D_COUNT_ALLOCATIONS
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#endif
 
 namespace sngnn2d {
 namespace {
