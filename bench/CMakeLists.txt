@@ -18,6 +18,8 @@ if(TARGET bench_component)
   # Load of one node (issue 16 item 4): many robots or ROS 2 namespaces, a rate sweep.
   add_executable(bench_load bench_load.cpp)
   target_link_libraries(bench_load PRIVATE sngnn2d::component sngnn2d_build_flags)
+  # sngnn2d_node as a child process: the soak test's NodeProcess (header only).
+  target_include_directories(bench_load PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(bench_load PRIVATE SNGNN2D_NODE_EXE="$<TARGET_FILE:sngnn2d_node>")
   add_dependencies(bench_load sngnn2d_node)
 endif()

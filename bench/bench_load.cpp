@@ -35,11 +35,8 @@
 // The model is random (initRandomModel, the default architecture): the cost does not depend on
 // the weights. --smoke: 4 robots and 2 namespaces at 10 Hz for 0.3 s (the test suite's run; its
 // figures mean nothing).
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -71,6 +68,7 @@
 #include "sngnn2d/component/messages.hpp"
 #include "sngnn2d/component/qos.hpp"
 #include "sngnn2d/model.hpp"
+#include "soak/node_process.hpp"
 
 namespace {
 
@@ -204,42 +202,27 @@ double selfCpuS() {
          static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
 }
 
-// sngnn2d_node in a child process (output in a log file), SIGTERM at the end, SIGTERM if we die.
+// sngnn2d_node in a child process (tests/soak/node_process.hpp: output in a log file, SIGTERM if
+// we die), stopped with SIGTERM at the end so that it removes its shared-memory files (SIGKILL
+// only if it has not ended 10 s later).
 class Node {
  public:
-  Node(const Options& o, const fs::path& yaml, const fs::path& log) {
-    std::vector<std::string> args = {
-        o.node.string(), "--model",  (o.dir / "load.model").string(), "--config",
-        yaml.string(),   "--domain", std::to_string(o.domain)};
-    const pid_t parent = ::getpid();
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-      if (::getppid() != parent) _exit(126);
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-      }
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      _exit(127);
-    }
-  }
+  Node(const Options& o, const fs::path& yaml, const fs::path& log)
+      : process_(o.node.string(),
+                 {"--model", (o.dir / "load.model").string(), "--config", yaml.string(), "--domain",
+                  std::to_string(o.domain)},
+                 log) {}
   ~Node() {
-    ::kill(pid_, SIGTERM);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
+    process_.signal(SIGTERM);
+    process_.wait(std::chrono::seconds(10));
   }
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;
-  pid_t pid() const { return pid_; }
-  bool alive() const { return ::waitpid(pid_, nullptr, WNOHANG) == 0; }
+  pid_t pid() const { return process_.pid(); }
+  bool alive() { return !process_.poll(); }
 
  private:
-  pid_t pid_ = -1;
+  sngnn2d::soak::NodeProcess process_;
 };
 
 class StatusListener : public fdds::DataReaderListener {
