@@ -93,9 +93,14 @@ endif()
 # 30 robots, one is killed (about 15 s, default suite); the long cases (a fourth node joins,
 # SIGSTOP / SIGCONT) are a second executable with label `long`, which scripts/test.sh and
 # scripts/sanitize.sh leave out unless SNGNN2D_TEST_LONG=1.
-sngnn2d_component_dds_test(test_component_fleet
+# It measures gaps between maps of four processes: run alone (RUN_SERIAL), so that another test
+# sharing the two cores does not stall every robot at once (seen under ASan with load 4 to 6).
+sngnn2d_add_test(test_component_fleet FASTDDS TIMEOUT 120
   SOURCES test_fleet.cpp
-  LIBS sngnn2d::component)
+  LIBS sngnn2d::component
+  PROPERTIES FIXTURES_REQUIRED sngnn2d_dds LABELS dds RUN_SERIAL TRUE)
+target_compile_definitions(test_component_fleet PRIVATE
+  SNGNN2D_NODE_EXE="$<TARGET_FILE:sngnn2d_node>")
 add_dependencies(test_component_fleet sngnn2d_node)
 sngnn2d_add_test(test_component_fleet_long FASTDDS TIMEOUT 180
   SOURCES test_fleet.cpp
